@@ -1,0 +1,45 @@
+# Everything installs itself: a fresh machine needs only Python >= 3.11 with pip and venv.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.mwnav-installed
+export MPLBACKEND := Agg
+
+.PHONY: setup demo test lint format lab bench clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+
+# Reinstall only when the dependencies change.
+$(STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test,dask,bench,lab]'
+	touch $@
+
+setup: $(STAMP)
+
+## The main job: one mission in an unknown random world, metrics printed, a picture and an animation written.
+demo: setup
+	$(VENV)/bin/mwnav run --seed 0 --png mission.png --html mission.html --json mission.json
+
+## Every test: lint, format, unit tests, doctests, tutorials and the notebooks (nbval, test mode).
+test: setup
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	MWNAV_TEST_MODE=1 $(PY) -m pytest --doctest-modules --nbval-lax --nbval-current-env \
+		mwnav tests notebooks
+
+lint:
+	$(VENV)/bin/ruff check --fix .
+	$(VENV)/bin/ruff format .
+
+lab: setup
+	$(VENV)/bin/jupyter lab notebooks/
+
+bench: setup
+	$(VENV)/bin/mwnav bench ordering
+	$(VENV)/bin/mwnav bench mpc
+	$(VENV)/bin/mwnav bench mission
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis

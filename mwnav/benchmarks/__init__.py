@@ -1,0 +1,1 @@
+"""Benchmarks behind ``mwnav bench NAME``: each prints a table of medians measured in one run."""
