@@ -1,7 +1,8 @@
 """The ``mwnav`` command: a thin dispatcher to the module that owns each sub-command.
 
-Each sub-command lives beside the code it exercises and exposes ``main(argv) -> int``; this file only
-maps names to those functions, imported lazily so that ``mwnav bench ordering`` does not pay for
+Each sub-command lives beside the code it exercises and exposes ``main(argv) -> int``; this file
+only maps names to those functions, imported lazily so that ``mwnav bench ordering`` does not
+pay for
 CasADi or pymunk.
 """
 
@@ -11,7 +12,7 @@ import importlib
 import sys
 
 COMMANDS: dict[str, tuple[str, str]] = {
-    "run": ("mwnav.run_cli", "one mission in an unknown world: metrics table, --png, --html, --json"),
+    "run": ("mwnav.run_cli", "one mission in an unknown world: metrics, --png, --html, --json"),
     "bench ordering": ("mwnav.benchmarks.ordering", "waypoint ordering: time, memory, cost gap"),
     "bench mpc": ("mwnav.benchmarks.mpc", "MPC transcriptions and solvers: ms per solve"),
     "bench mission": ("mwnav.benchmarks.mission", "closed loop: real-time factor, time per tick"),

@@ -8,12 +8,12 @@ collision) records an :class:`Event`; plots, the CLI table and the JSON export a
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 __all__ = ["Event", "EventKind"]
 
 
-class EventKind(str, Enum):
+class EventKind(StrEnum):
     """What an :class:`Event` reports."""
 
     OBSTACLE_FOUND = "obstacle_found"
