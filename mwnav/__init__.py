@@ -8,6 +8,7 @@ and a CasADi MPC, driven in a pymunk simulator that stands in for Webots.
 __version__ = "0.1.0"
 
 # --- world (mwnav/world.py) ---
+from mwnav.world import GridWorld, InvalidWorld, Task
 # --- ordering (mwnav/ordering.py) ---
 # --- mapping (mwnav/mapping.py) ---
 # --- paths and yaw (mwnav/paths.py, mwnav/yaw.py) ---

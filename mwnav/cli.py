@@ -2,8 +2,7 @@
 
 Each sub-command lives beside the code it exercises and exposes ``main(argv) -> int``; this file
 only maps names to those functions, imported lazily so that ``mwnav bench ordering`` does not
-pay for
-CasADi or pymunk.
+pay for CasADi or pymunk.
 """
 
 from __future__ import annotations
