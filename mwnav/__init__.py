@@ -8,7 +8,9 @@ and a CasADi MPC, driven in a pymunk simulator that stands in for Webots.
 __version__ = "0.1.0"
 
 # --- world (mwnav/world.py) ---
-from mwnav.world import GridWorld, InvalidWorld, Task
+from mwnav.world import GridWorld as GridWorld
+from mwnav.world import InvalidWorld as InvalidWorld
+from mwnav.world import Task as Task
 # --- ordering (mwnav/ordering.py) ---
 # --- mapping (mwnav/mapping.py) ---
 # --- paths and yaw (mwnav/paths.py, mwnav/yaw.py) ---
