@@ -13,7 +13,19 @@ from mwnav.world import InvalidWorld as InvalidWorld
 from mwnav.world import Task as Task
 # --- ordering (mwnav/ordering.py) ---
 # --- mapping (mwnav/mapping.py) ---
+from mwnav.mapping import KnownMap as KnownMap
+from mwnav.mapping import MapConfig as MapConfig
+from mwnav.mapping import NoPath as NoPath
 # --- paths and yaw (mwnav/paths.py, mwnav/yaw.py) ---
+from mwnav.paths import PathConfig as PathConfig
+from mwnav.paths import ReferencePath as ReferencePath
+from mwnav.paths import build_reference_path as build_reference_path
+from mwnav.paths import heading_change as heading_change
+from mwnav.paths import nearest_index as nearest_index
+from mwnav.paths import reference_window as reference_window
+from mwnav.yaw import fix_yaw as fix_yaw
+from mwnav.yaw import unwrap_towards as unwrap_towards
+from mwnav.yaw import wrap_to_pi as wrap_to_pi
 # --- robot, controller, adaptive (mwnav/robot.py, mwnav/mpc.py, mwnav/adaptive.py) ---
 # --- events and metrics (mwnav/events.py, mwnav/metrics.py) ---
 # --- mission (mwnav/mission.py) ---

@@ -1,0 +1,218 @@
+"""The known map: votes, blocking rules, shortest paths, NoPath and the cached path cost."""
+
+from __future__ import annotations
+
+import math
+
+import networkx as nx
+import numpy as np
+import pytest
+
+import mwnav.mapping as mapping
+from mwnav.mapping import KnownMap, MapConfig, NoPath
+
+
+def face_hits(n: int, x: float = 3.0, y0: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` points exactly on the face x = ``x`` of the cell column at x, spread over y0..y0+1."""
+    ys = y0 + (np.arange(n) + 0.5) / n
+    return np.full(n, x), ys
+
+
+ORIGIN = (1.5, 2.5)  # the sensor, in cell (1, 2), looking +x at cell (3, 2)'s face x = 3
+
+
+def test_starts_empty():
+    m = KnownMap(10)
+    assert m.blocked == frozenset()
+    assert m.version == 0 and m.dropped == 0
+    assert m.graph.number_of_nodes() == 100
+    assert m.graph.number_of_edges() == 2 * 10 * 9
+    assert m.votes.shape == (10, 10) and m.votes.sum() == 0
+    assert m.shortest_path((0, 0), (9, 9))[-1] == (9, 9)
+
+
+def test_blocks_only_cells_with_enough_votes():
+    m = KnownMap(10, config=MapConfig(vote_threshold=3))
+    hx, hy = face_hits(2)
+    assert m.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == set()
+    # The face points were pushed into the obstacle cell (3, 2), not the free cell (2, 2).
+    assert m.votes[3, 2] == 2 and m.votes[2, 2] == 0
+    assert m.version == 0 and (3, 2) in m.graph
+    hx, hy = face_hits(1)
+    assert m.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == {(3, 2)}  # 2 + 1 votes: blocked
+    assert m.blocked == {(3, 2)} and (3, 2) not in m.graph
+    assert m.version == 1
+    # More hits on a cell already blocked change nothing.
+    assert m.add_scan(ORIGIN, *face_hits(5), robot_cell=(1, 2)) == set()
+    assert m.version == 1
+
+
+def test_without_push_face_hits_land_in_the_free_cell():
+    # Why hit_push exists: points on x = 3 - 1e-12 (a ray caster's rounding) floor into cell 2.
+    m = KnownMap(10, config=MapConfig(hit_push=0.0))
+    hx, hy = face_hits(5, x=3.0 - 1e-12)
+    assert m.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == {(2, 2)}
+    pushed = KnownMap(10)
+    assert pushed.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == {(3, 2)}
+
+
+def test_per_scan_votes_do_not_accumulate():
+    m = KnownMap(10, config=MapConfig(vote_threshold=3, accumulate=False))
+    for _ in range(5):
+        assert m.add_scan(ORIGIN, *face_hits(2), robot_cell=(1, 2)) == set()
+    assert m.add_scan(ORIGIN, *face_hits(3), robot_cell=(1, 2)) == {(3, 2)}
+
+
+def test_never_blocks_robot_cell_or_protected_cells():
+    m = KnownMap(10, protected=[(3, 2)])
+    assert m.add_scan(ORIGIN, *face_hits(50), robot_cell=(1, 2)) == set()
+    assert m.votes[3, 2] == 0
+    # Hits inside the robot's own cell (e.g. its own body or a grazing ray) never block it ...
+    hx, hy = np.full(20, 1.2), np.linspace(2.1, 2.9, 20)
+    assert m.add_scan((1.0, 2.5), hx, hy, robot_cell=(1, 2)) == set()
+    # ... and once visited it stays free, even after the robot has left.
+    assert m.add_scan((0.5, 2.5), hx, hy, robot_cell=(0, 2)) == set()
+    assert m.blocked == frozenset() and m.version == 0
+    with pytest.raises(ValueError, match="protected"):
+        m.block([(3, 2)])
+
+
+def test_points_outside_the_grid_are_ignored():
+    m = KnownMap(4)
+    hx = np.array([-0.01, 4.0, 2.0, 2.0, 100.0])
+    hy = np.array([1.0, 1.0, -0.5, 4.2, 100.0])
+    assert m.add_scan((2.0, 2.0), hx, hy, robot_cell=(2, 2)) == set()
+    assert m.votes.sum() == 0
+
+
+def test_wall_faces_are_pushed_off_the_grid():
+    # The walls' faces are the grid's edges x = 0 and x = 4: floor(0.0) would put those hits in
+    # the border cells; the push along the ray moves them outside, where they are ignored.
+    m = KnownMap(4)
+    ys = np.linspace(0.1, 3.9, 40)
+    hx = np.concatenate([np.zeros(40), np.full(40, 4.0)])
+    hy = np.concatenate([ys, ys])
+    assert m.add_scan((2.0, 2.0), hx, hy, robot_cell=(2, 2)) == set()
+    assert m.votes.sum() == 0
+
+
+def test_inf_and_nan_are_dropped_and_counted():
+    m = KnownMap(10)
+    hx, hy = face_hits(6)
+    hx[0], hy[1], hx[2] = np.inf, np.nan, -np.inf
+    assert m.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == {(3, 2)}
+    assert m.dropped == 3 and m.votes[3, 2] == 3
+    m.add_scan(ORIGIN, np.full(4, np.inf), np.full(4, np.inf), robot_cell=(1, 2))
+    assert m.dropped == 7
+
+
+def test_votes_are_read_only():
+    m = KnownMap(3)
+    with pytest.raises(ValueError):
+        m.votes[0, 0] = 5
+
+
+def test_shortest_paths_avoid_blocked_cells():
+    m = KnownMap(5)
+    wall = {(2, 0), (2, 1), (2, 2), (2, 3)}
+    assert m.block(wall) == wall
+    path = m.shortest_path((0, 0), (4, 0))
+    assert not set(path) & wall
+    assert path[0] == (0, 0) and path[-1] == (4, 0)
+    steps = np.abs(np.diff(np.array(path), axis=0)).sum(axis=1)
+    assert np.all(steps == 1)
+    assert len(path) - 1 == 12  # up to row 4, across, back down
+    assert m.path_length((0, 0), (4, 0)) == 12.0
+    assert KnownMap(5, cell_size=0.5).path_length((0, 0), (4, 0)) == 2.0
+
+
+def test_no_path_for_walled_in_target_names_both_cells():
+    m = KnownMap(6, protected=[(5, 5)])
+    m.block([(4, 5), (5, 4)])
+    with pytest.raises(NoPath) as info:
+        m.shortest_path((0, 0), (5, 5))
+    err = info.value
+    assert isinstance(err, nx.NetworkXNoPath)
+    assert err.source == (0, 0) and err.target == (5, 5)
+    assert "(0, 0)" in str(err) and "(5, 5)" in str(err) and "walled in" in str(err)
+    assert not m.is_reachable((0, 0), (5, 5))
+    with pytest.raises(NoPath):
+        m.path_length((0, 0), (5, 5))
+
+
+@pytest.mark.parametrize(
+    ("source", "target", "words"),
+    [((4, 5), (0, 0), "source (4, 5) is blocked"), ((0, 0), (9, 9), "target (9, 9) is outside")],
+)
+def test_no_path_for_blocked_or_missing_end(source, target, words):
+    m = KnownMap(6)
+    m.block([(4, 5)])
+    with pytest.raises(NoPath, match=words.replace("(", r"\(").replace(")", r"\)")):
+        m.shortest_path(source, target)
+
+
+def test_path_cost_values_and_inf():
+    m = KnownMap(5)
+    cost = m.path_cost()
+    assert cost((0, 0), (0, 0)) == 0.0
+    assert cost((0, 0), (3, 4)) == 7.0 == cost((3, 4), (0, 0))
+    m.block([(0, 1), (1, 0)])
+    assert math.isinf(cost((0, 0), (3, 4)))
+    assert math.isinf(cost((1, 0), (3, 4)))  # a blocked cell
+    assert cost((4, 4), (1, 1)) == 6.0
+
+
+def test_path_cost_is_cached_per_version(monkeypatch):
+    calls = []
+    real = nx.single_source_shortest_path_length
+
+    def counting(graph, source, *args, **kwargs):
+        calls.append(source)
+        return real(graph, source, *args, **kwargs)
+
+    monkeypatch.setattr(mapping.nx, "single_source_shortest_path_length", counting)
+    m = KnownMap(10)
+    cost = m.path_cost()
+    cells = [(0, 0), (9, 9), (4, 4), (2, 7)]
+    for _ in range(3):
+        for a in cells:
+            for b in cells:
+                cost(a, b)
+    assert len(calls) <= len(cells)  # one search per source, not one per call
+    n_before = len(calls)
+    m.is_reachable((0, 0), (9, 9))
+    assert len(calls) == n_before
+    m.add_scan(ORIGIN, *face_hits(5), robot_cell=(1, 2))  # version changes
+    assert m.version == 1
+    assert cost((0, 0), (9, 9)) == 18.0
+    assert len(calls) == n_before + 1  # recomputed once after the change
+
+
+def test_config_and_constructor_validation():
+    with pytest.raises(ValueError, match="vote_threshold"):
+        MapConfig(vote_threshold=0)
+    with pytest.raises(ValueError, match="vote_threshold"):
+        MapConfig(vote_threshold=2.5)
+    with pytest.raises(ValueError, match="hit_push"):
+        KnownMap(4, config=MapConfig(hit_push=0.6))
+    with pytest.raises(ValueError, match="size"):
+        KnownMap(0)
+    with pytest.raises(ValueError, match="outside"):
+        KnownMap(4, protected=[(4, 0)])
+
+
+def test_scan_of_a_real_obstacle_from_a_ray_fan():
+    # A fan of 667 rays over 190 degrees, cast by hand against one obstacle cell (5, 5):
+    # every hit lies on a face; exactly that cell is blocked.
+    origin = np.array([2.5, 5.5])
+    ang = np.linspace(-np.radians(95), np.radians(95), 667)
+    d = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    with np.errstate(divide="ignore"):
+        t = (5.0 - origin[0]) / d[:, 0]  # distance to the plane x = 5
+    y = origin[1] + t * d[:, 1]
+    hit = (t > 0) & (y >= 5.0) & (y <= 6.0)
+    xs = np.where(hit, 5.0, np.inf)
+    ys = np.where(hit, y, np.inf)
+    m = KnownMap(10)
+    assert m.add_scan(origin, xs, ys, robot_cell=(2, 5)) == {(5, 5)}
+    assert m.dropped == int((~hit).sum())
