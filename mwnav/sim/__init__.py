@@ -1,0 +1,27 @@
+"""The simulator that stands in for Webots: pymunk physics, a 2-D LiDAR, GPS and IMU.
+
+Only this subpackage reads a world's obstacles; the navigator sees :class:`Observation` only.
+
+- :mod:`mwnav.sim.physics`: :class:`Simulator`, :class:`SimConfig`, :class:`Contact`.
+- :mod:`mwnav.sim.lidar`: :class:`LidarConfig`, :class:`LidarScan`, the ray casters.
+- :mod:`mwnav.sim.sensors`: :class:`GpsConfig`, :class:`ImuConfig`, :class:`Observation`.
+"""
+
+from __future__ import annotations
+
+from mwnav.sim.lidar import LidarConfig, LidarScan, cast_boxes, cast_pymunk
+from mwnav.sim.physics import Contact, SimConfig, Simulator
+from mwnav.sim.sensors import GpsConfig, ImuConfig, Observation
+
+__all__ = [
+    "Contact",
+    "GpsConfig",
+    "ImuConfig",
+    "LidarConfig",
+    "LidarScan",
+    "Observation",
+    "SimConfig",
+    "Simulator",
+    "cast_boxes",
+    "cast_pymunk",
+]

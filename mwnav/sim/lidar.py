@@ -1,0 +1,265 @@
+"""A 2-D LiDAR like TIAGo's: settings, scans, and two ray casters that agree.
+
+The world is made of axis-aligned boxes (obstacle cells and the four walls), so a ray's first hit
+can be found for every ray and every box at once with the *slab method*: a ray enters a box when
+it has entered both the x slab and the y slab, and leaves it when it leaves either.
+:func:`cast_boxes` does this with numpy arrays of shape (rays, boxes). :func:`cast_pymunk` asks
+pymunk instead, one ``segment_query_first`` per ray; a test shows the two agree, so the fast one
+can be trusted.
+
+Examples
+--------
+One box 2 m ahead of a scanner at the origin; the middle ray hits its face:
+
+>>> from mwnav.sim.lidar import LidarConfig, cast_boxes
+>>> config = LidarConfig(n_rays=3, fov=np.pi / 2, max_range=5.0)
+>>> boxes = np.array([[2.0, -1.0, 3.0, 1.0]])
+>>> cast_boxes((0.0, 0.0), 0.0, config.angles(), boxes, config.max_range).round(4)
+array([inf,  2., inf])
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+__all__ = [
+    "LidarConfig",
+    "LidarScan",
+    "cast_boxes",
+    "cast_pymunk",
+    "cell_boxes",
+    "corrupt_ranges",
+    "wall_boxes",
+]
+
+# A ray with an exactly zero direction component would make 0 * inf = NaN in the slab test;
+# a tiny stand-in keeps the arithmetic finite and only matters for rays that graze a face.
+_TINY = 1e-300
+
+
+@dataclass(frozen=True)
+class LidarConfig:
+    """Settings of the 2-D laser scanner, mounted at the robot centre and facing forward.
+
+    Parameters
+    ----------
+    n_rays : int
+        Number of rays (TIAGo's scanner: about 667).
+    fov : float
+        Field of view (rad), centred on the heading; rays run from ``-fov/2`` to ``+fov/2``.
+    max_range : float
+        Farthest return (m); rays that hit nothing closer read ``inf``.
+    noise_std : float
+        Standard deviation (m) of Gaussian noise added to each finite range. Off by default.
+    dropout : float
+        Probability that a ray returns nothing (``inf``). Off by default.
+
+    Examples
+    --------
+    >>> from mwnav.sim import LidarConfig
+    >>> config = LidarConfig()
+    >>> config.n_rays, round(float(np.degrees(config.fov))), config.max_range
+    (667, 190, 5.6)
+    >>> LidarConfig(dropout=1.5)
+    Traceback (most recent call last):
+    ...
+    ValueError: LidarConfig.dropout must be a probability in [0, 1], got 1.5
+    """
+
+    n_rays: int = 667
+    fov: float = math.radians(190)
+    max_range: float = 5.6
+    noise_std: float = 0.0
+    dropout: float = 0.0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n_rays, bool) or not isinstance(self.n_rays, int | np.integer):
+            raise ValueError(f"LidarConfig.n_rays must be an int, got {self.n_rays!r}")
+        if self.n_rays < 1:
+            raise ValueError(f"LidarConfig.n_rays must be at least 1, got {self.n_rays}")
+        if not (_is_number(self.fov) and 0 < self.fov <= 2 * math.pi):
+            raise ValueError(f"LidarConfig.fov must be in (0, 2*pi] radians, got {self.fov!r}")
+        if not (_is_number(self.max_range) and 0 < self.max_range < math.inf):
+            raise ValueError(
+                f"LidarConfig.max_range must be a positive finite distance (m), "
+                f"got {self.max_range!r}"
+            )
+        if not (_is_number(self.noise_std) and 0 <= self.noise_std < math.inf):
+            raise ValueError(
+                f"LidarConfig.noise_std must be a finite number >= 0 (m), got {self.noise_std!r}"
+            )
+        if not (_is_number(self.dropout) and 0 <= self.dropout <= 1):
+            raise ValueError(
+                f"LidarConfig.dropout must be a probability in [0, 1], got {self.dropout!r}"
+            )
+
+    def angles(self) -> np.ndarray:
+        """Ray angles (rad) in the robot frame, from ``-fov/2`` to ``+fov/2``, evenly spaced.
+
+        A full circle (``fov = 2*pi``) leaves out the last ray, which would repeat the first.
+        """
+        if self.n_rays == 1:
+            return np.zeros(1)
+        full = math.isclose(self.fov, 2 * math.pi)
+        return np.linspace(-self.fov / 2, self.fov / 2, self.n_rays, endpoint=not full)
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True, eq=False)
+class LidarScan:
+    """One scan: ray angles in the robot frame and the measured ranges (``inf`` = no return).
+
+    Examples
+    --------
+    >>> from mwnav.sim import LidarScan
+    >>> scan = LidarScan(np.array([0.0, np.pi / 2]), np.array([2.0, np.inf]))
+    >>> xs, ys = scan.points((1.0, 1.0, np.pi / 2))
+    >>> xs.round(6), ys.round(6)
+    (array([ 1., inf]), array([ 3., inf]))
+    """
+
+    angles: np.ndarray
+    ranges: np.ndarray
+
+    def __post_init__(self) -> None:
+        if np.shape(self.angles) != np.shape(self.ranges) or np.ndim(self.angles) != 1:
+            raise ValueError(
+                f"LidarScan.angles and .ranges must be 1-D arrays of one length, got shapes "
+                f"{np.shape(self.angles)} and {np.shape(self.ranges)}"
+            )
+
+    def points(self, pose: Iterable[float]) -> tuple[np.ndarray, np.ndarray]:
+        """Hit points ``(xs, ys)`` in the world frame seen from ``pose = (x, y, yaw)``.
+
+        Nothing is dropped: a ray without a return (``inf`` range) gives the point ``(inf, inf)``,
+        so index ``k`` of the result always belongs to ray ``k``.
+        """
+        x, y, yaw = (float(p) for p in pose)
+        theta = yaw + self.angles
+        finite = np.isfinite(self.ranges)
+        r = np.where(finite, self.ranges, 0.0)
+        xs = np.where(finite, x + r * np.cos(theta), np.inf)
+        ys = np.where(finite, y + r * np.sin(theta), np.inf)
+        return xs, ys
+
+
+def cell_boxes(cells: Iterable[tuple[int, int]], cell_size: float) -> np.ndarray:
+    """Boxes ``(xmin, ymin, xmax, ymax)`` of grid cells, shape (B, 4), in sorted cell order."""
+    ij = np.array(sorted(cells), dtype=float).reshape(-1, 2)
+    return np.column_stack([ij * cell_size, (ij + 1) * cell_size])
+
+
+def wall_boxes(extent: float, thickness: float) -> np.ndarray:
+    """Four boxes of ``thickness`` just outside the square ``[0, extent]^2``, shape (4, 4)."""
+    e, t = extent, thickness
+    return np.array(
+        [
+            [-t, -t, 0.0, e + t],  # west
+            [e, -t, e + t, e + t],  # east
+            [0.0, -t, e, 0.0],  # south
+            [0.0, e, e, e + t],  # north
+        ]
+    )
+
+
+def cast_boxes(
+    origin: Iterable[float],
+    yaw: float,
+    angles: np.ndarray,
+    boxes: np.ndarray,
+    max_range: float,
+) -> np.ndarray:
+    """Range to the first box along each ray, vectorised (slab method); ``inf`` beyond max_range.
+
+    Parameters
+    ----------
+    origin : (x, y)
+        Scanner position (m), world frame.
+    yaw : float
+        Scanner heading (rad); ray ``k`` points at ``yaw + angles[k]``.
+    angles : numpy.ndarray, shape (R,)
+        Ray angles in the scanner frame (rad).
+    boxes : numpy.ndarray, shape (B, 4)
+        Axis-aligned boxes ``(xmin, ymin, xmax, ymax)``.
+    max_range : float
+        Farthest return (m).
+
+    Returns
+    -------
+    numpy.ndarray, shape (R,)
+        Ranges (m); 0 for an origin inside a box, ``inf`` for no hit within ``max_range``.
+    """
+    ox, oy = (float(o) for o in origin)
+    theta = yaw + np.asarray(angles, dtype=float)
+    ranges = np.full(theta.shape, np.inf)
+    # Boxes out of reach cannot be hit: drop them first (often half of a paper world).
+    nx = np.clip(ox, boxes[:, 0], boxes[:, 2])
+    ny = np.clip(oy, boxes[:, 1], boxes[:, 3])
+    near = boxes[(nx - ox) ** 2 + (ny - oy) ** 2 <= max_range**2]
+    if len(near) == 0:
+        return ranges
+    dx, dy = np.cos(theta), np.sin(theta)
+    inv_dx = 1.0 / np.where(dx == 0.0, _TINY, dx)[:, None]
+    inv_dy = 1.0 / np.where(dy == 0.0, _TINY, dy)[:, None]
+    with np.errstate(over="ignore", invalid="ignore"):
+        tx1 = (near[:, 0] - ox) * inv_dx  # (R, B)
+        tx2 = (near[:, 2] - ox) * inv_dx
+        ty1 = (near[:, 1] - oy) * inv_dy
+        ty2 = (near[:, 3] - oy) * inv_dy
+    t_enter = np.maximum(np.minimum(tx1, tx2), np.minimum(ty1, ty2))
+    t_leave = np.minimum(np.maximum(tx1, tx2), np.maximum(ty1, ty2))
+    hit = (t_enter <= t_leave) & (t_leave >= 0.0)
+    t = np.where(hit, np.maximum(t_enter, 0.0), np.inf).min(axis=1)
+    ranges[t <= max_range] = t[t <= max_range]
+    return ranges
+
+
+def cast_pymunk(
+    space: pymunk.Space,
+    origin: Iterable[float],
+    yaw: float,
+    angles: np.ndarray,
+    max_range: float,
+    shape_filter: pymunk.ShapeFilter,
+) -> np.ndarray:
+    """Range to the first shape along each ray with pymunk, one ``segment_query_first`` per ray.
+
+    The reference for :func:`cast_boxes` (slower: a Python call per ray). ``shape_filter`` picks
+    the shapes a ray can hit (the simulator's excludes the robot's own body). The query radius is
+    0, so a ray is a line, as in the slab method.
+    """
+    ox, oy = (float(o) for o in origin)
+    ranges = np.full(len(angles), np.inf)
+    for k, a in enumerate(angles):
+        th = yaw + float(a)
+        end = (ox + max_range * math.cos(th), oy + max_range * math.sin(th))
+        info = space.segment_query_first((ox, oy), end, 0.0, shape_filter)
+        if info is not None:
+            ranges[k] = info.alpha * max_range
+    return ranges
+
+
+def corrupt_ranges(ranges: np.ndarray, config: LidarConfig, rng: np.random.Generator) -> np.ndarray:
+    """Measured ranges: true ranges plus Gaussian noise, with dropouts as ``inf``.
+
+    One normal draw per ray (hit or not) and one uniform draw per ray, so the random stream does
+    not depend on what the rays hit. Noisy ranges are clipped at 0; those past ``max_range`` read
+    ``inf``. With the defaults (no noise, no dropout) the input comes back unchanged and ``rng`` is
+    not touched.
+    """
+    out = np.array(ranges, dtype=float)
+    if config.noise_std > 0:
+        out += rng.normal(0.0, config.noise_std, out.shape)  # inf + noise stays inf
+        np.maximum(out, 0.0, out=out)
+        out[out > config.max_range] = np.inf
+    if config.dropout > 0:
+        out[rng.random(out.shape) < config.dropout] = np.inf
+    return out

@@ -1,0 +1,161 @@
+"""The LiDAR: settings, the vectorised slab caster against pymunk's segment queries, noise."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mwnav import GridWorld
+from mwnav.sim import LidarConfig, LidarScan, SimConfig, Simulator, cast_boxes
+from mwnav.sim.lidar import corrupt_ranges
+
+EMPTY = GridWorld(10, (0, 0), (9, 9), [], [])
+
+
+def test_lidar_defaults_are_tiagos_scanner():
+    config = LidarConfig()
+    assert config.n_rays == 667
+    assert config.fov == pytest.approx(math.radians(190))
+    assert config.max_range == 5.6
+    assert config.noise_std == 0.0 and config.dropout == 0.0
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"n_rays": 0}, "n_rays"),
+        ({"n_rays": 2.5}, "n_rays"),
+        ({"fov": 0.0}, "fov"),
+        ({"fov": 7.0}, "fov"),
+        ({"max_range": math.inf}, "max_range"),
+        ({"max_range": -1.0}, "max_range"),
+        ({"noise_std": -0.1}, "noise_std"),
+        ({"dropout": 1.1}, "dropout"),
+    ],
+)
+def test_lidar_config_rejects_bad_fields(kwargs, field):
+    with pytest.raises(ValueError, match=f"LidarConfig.{field}"):
+        LidarConfig(**kwargs)
+
+
+def test_angles_run_from_minus_to_plus_half_fov():
+    angles = LidarConfig().angles()
+    assert angles.shape == (667,)
+    assert angles[0] == pytest.approx(-math.radians(95))
+    assert angles[-1] == pytest.approx(math.radians(95))
+    assert np.all(np.diff(angles) > 0)
+    full = LidarConfig(n_rays=8, fov=2 * math.pi).angles()
+    # A full circle does not repeat its first ray.
+    assert (full[-1] - full[0]) == pytest.approx(2 * math.pi * 7 / 8)
+
+
+def test_slab_caster_on_hand_computed_rays():
+    boxes = np.array([[2.0, -1.0, 3.0, 1.0]])
+    angles = np.array([0.0, math.atan2(0.5, 2.0), math.pi, math.pi / 2])
+    ranges = cast_boxes((0.0, 0.0), 0.0, angles, boxes, 10.0)
+    assert ranges[0] == pytest.approx(2.0, abs=1e-12)
+    assert ranges[1] == pytest.approx(math.hypot(2.0, 0.5), abs=1e-12)
+    assert np.isinf(ranges[2]) and np.isinf(ranges[3])  # pointing away / passing beside
+    inside = cast_boxes((2.5, 0.0), 1.0, angles, boxes, 10.0)
+    assert np.all(inside == 0.0)  # an origin inside a box sees it at range 0
+    # A ray along an axis (dy exactly 0) must not turn into NaN.
+    assert np.isfinite(cast_boxes((0.0, 0.5), 0.0, np.zeros(1), boxes, 10.0)).all()
+
+
+def test_inf_beyond_max_range():
+    sim = Simulator(EMPTY, config=SimConfig(lidar=LidarConfig(n_rays=3, fov=math.pi)))
+    # From (0.5, 0.5) heading +x: the south wall is 0.5 m right of the heading, the east wall
+    # 9.5 m ahead (beyond 5.6 m), the north wall 9.5 m to the left.
+    ranges = sim.observe().lidar.ranges
+    assert ranges[0] == pytest.approx(0.5, abs=1e-12)
+    assert np.isinf(ranges[1]) and np.isinf(ranges[2])
+    short = Simulator(EMPTY, config=SimConfig(lidar=LidarConfig(max_range=0.4)))
+    assert np.isinf(short.observe().lidar.ranges).all()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_vectorised_caster_equals_pymunk_segment_queries(seed):
+    rng = np.random.default_rng(100 + seed)
+    world = GridWorld.random(seed)
+    # A shorter range than TIAGo's, so that many rays also see nothing.
+    config = SimConfig(lidar=LidarConfig(n_rays=361, fov=2 * math.pi, max_range=2.5))
+    sim = Simulator(world, config=config)
+    free = sorted(
+        (i, j)
+        for i in range(world.size)
+        for j in range(world.size)
+        if (i, j) not in world.obstacles
+    )
+    hits = misses = 0
+    for _ in range(12):
+        i, j = free[rng.integers(len(free))]
+        origin = (i + rng.uniform(0.01, 0.99), j + rng.uniform(0.01, 0.99))
+        yaw = rng.uniform(-math.pi, math.pi)
+        fast = sim.cast(origin, yaw, method="boxes")
+        ref = sim.cast(origin, yaw, method="pymunk")
+        np.testing.assert_array_equal(np.isinf(fast), np.isinf(ref))
+        finite = np.isfinite(ref)
+        assert np.max(np.abs(fast[finite] - ref[finite]), initial=0.0) < 1e-6
+        hits, misses = hits + finite.sum(), misses + (~finite).sum()
+    assert hits > 1000 and misses > 100  # both kinds of reading were compared
+
+
+def test_scan_points_lie_on_the_faces_they_hit():
+    world = EMPTY.with_obstacles([(3, 0)])
+    sim = Simulator(world, config=SimConfig(lidar=LidarConfig(n_rays=5, fov=math.radians(20))))
+    scan = sim.observe().lidar
+    xs, ys = scan.points(sim.true_pose)
+    np.testing.assert_allclose(xs, 3.0, atol=1e-12)  # the west face of cell (3, 0)
+    assert np.all((ys > 0) & (ys < 1))
+    xs, ys = LidarScan(np.zeros(2), np.array([1.0, np.inf])).points((0.0, 0.0, 0.0))
+    assert xs[0] == 1.0 and np.isinf(xs[1]) and np.isinf(ys[1])  # nothing dropped
+
+
+def test_lidar_scan_rejects_mismatched_arrays():
+    with pytest.raises(ValueError, match="LidarScan"):
+        LidarScan(np.zeros(3), np.zeros(2))
+
+
+def test_replace_obstacles_changes_what_the_lidar_sees():
+    config = SimConfig(lidar=LidarConfig(n_rays=1, max_range=20.0))
+    sim = Simulator(EMPTY, config=config)
+    assert sim.observe().lidar.ranges[0] == pytest.approx(9.5)  # the east wall
+    sim.replace_obstacles([(3, 0)])
+    assert sim.observe().lidar.ranges[0] == pytest.approx(2.5)
+    assert sim.cast((0.5, 0.5), 0.0, method="pymunk")[0] == pytest.approx(2.5)
+    sim.replace_obstacles([])
+    assert sim.observe().lidar.ranges[0] == pytest.approx(9.5)
+
+
+def test_noise_and_dropout_are_off_by_default_and_leave_the_stream_untouched():
+    sim = Simulator(GridWorld.random(1))
+    truth = sim.cast(sim.true_pose[:2], sim.true_pose[2])
+    np.testing.assert_array_equal(sim.observe().lidar.ranges, truth)
+    rng = np.random.default_rng(3)
+    before = rng.bit_generator.state
+    out = corrupt_ranges(truth, LidarConfig(), rng)
+    np.testing.assert_array_equal(out, truth)
+    assert rng.bit_generator.state == before
+
+
+def test_noise_and_dropout_are_seeded_and_have_the_configured_size():
+    lidar = LidarConfig(noise_std=0.02, dropout=0.25, max_range=20.0)
+    config = SimConfig(lidar=lidar)
+
+    def ranges(seed):
+        return Simulator(EMPTY, config=config, seed=seed).observe().lidar.ranges
+
+    np.testing.assert_array_equal(ranges(7), ranges(7))
+    assert not np.array_equal(ranges(7), ranges(8))
+
+    sim = Simulator(EMPTY, config=config, seed=7)
+    truth = sim.cast(sim.true_pose[:2], sim.true_pose[2])  # every ray hits a wall (20 m range)
+    assert np.isfinite(truth).all()
+    scans = np.array([sim.observe().lidar.ranges for _ in range(6)])
+    dropped = np.isinf(scans)
+    assert dropped.mean() == pytest.approx(0.25, abs=0.03)
+    errors = (scans - truth)[~dropped]
+    assert errors.std() == pytest.approx(0.02, rel=0.1)
+    assert abs(errors.mean()) < 0.002
