@@ -1,0 +1,99 @@
+"""Every notebook panel, driven as a user would: set a control in code, check what changed."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import mwnav
+from mwnav.mapping import KnownMap
+from mwnav.viz import widgets as W
+
+L_CELLS = [(0, 0), (1, 0), (2, 0), (3, 0), (3, 1), (3, 2), (3, 3)]
+
+
+def _png(panel) -> bytes:
+    value = panel.image.value
+    assert value[:8] == b"\x89PNG\r\n\x1a\n", "the panel did not render a PNG"
+    return value
+
+
+# --- 01 --------------------------------------------------------------------------------------
+def test_mapping_replay_slider_shows_each_frame():
+    world = mwnav.GridWorld(4, (0, 0), (3, 3), [(0, 3)], [(2, 1), (2, 2)])
+    kmap = KnownMap(4, protected=[(0, 0), (3, 3), (0, 3)])
+    frames = [W.MappingFrame.capture(0.0, (0.5, 0.5, 0.0), kmap, [np.inf], [np.inf])]
+    kmap.block([(2, 1)])
+    frames.append(W.MappingFrame.capture(1.0, (0.5, 1.5, 0.0), kmap, [2.0, 2.0], [1.2, 1.4]))
+    kmap.block([(2, 2)])
+    frames.append(W.MappingFrame.capture(2.0, (0.5, 2.5, 0.0), kmap))
+    panel = W.mapping_replay_panel(world, frames)
+    assert panel.current is frames[0] and "0 cells blocked" in panel.label.value
+    assert "16 graph vertices" in panel.label.value and "0 hit points" in panel.label.value
+    first = _png(panel)
+    panel.frame.value = 1
+    assert panel.current is frames[1]
+    assert "1 cells blocked" in panel.label.value and "2 hit points" in panel.label.value
+    panel.frame.value = 2
+    assert "2 cells blocked" in panel.label.value and "14 graph vertices" in panel.label.value
+    assert _png(panel) != first
+    # A frame is a snapshot: later changes to the map do not leak into it.
+    kmap.block([(1, 1)])
+    assert frames[2].blocked == {(2, 1), (2, 2)} and frames[2].graph.number_of_nodes() == 14
+    with pytest.raises(ValueError, match="at least one MappingFrame"):
+        W.mapping_replay_panel(world, [])
+
+
+# --- 03 --------------------------------------------------------------------------------------
+def test_yaw_dials_follow_algorithm_2():
+    panel = W.yaw_dials_panel()  # the paper's example: pi -> -pi/2
+    r = panel.result
+    assert r.fixed_ref == pytest.approx(3 * math.pi / 2) and r.direction == "counter-clockwise"
+    assert r.turn == pytest.approx(math.pi / 2) and r.naive_turn == pytest.approx(-3 * math.pi / 2)
+    assert "lines 5-10" in panel.label.value and "<b>counter-clockwise</b>" in panel.label.value
+    panel.yaw_ref.value = math.pi  # a reference on the discontinuity itself
+    panel.yaw_cur.value = -3.0
+    r = panel.result
+    assert r.fixed_cur == pytest.approx(-3.0 + 2 * math.pi) and r.fixed_ref == math.pi
+    assert r.direction == "clockwise" and "lines 1-4" in panel.label.value
+    panel.yaw_cur.value, panel.yaw_ref.value = 0.2, 1.0
+    assert panel.result.turn == pytest.approx(0.8) and "no fix needed" in panel.label.value
+    assert panel.result == W.YawFix(0.2, 1.0, 0.2, 1.0, 0.8, 0.8, panel.result.branch)
+    _png(panel)
+
+
+def test_path_resolution_panel_counts_points():
+    panel = W.path_resolution_panel(L_CELLS)
+    adaptive = len(panel.path)
+    assert f"adaptive resolution: {adaptive} points" in panel.label.value
+    panel.adaptive.value = False
+    panel.resolution.value = 4
+    assert len(panel.path) == 6 * (4 + 1) + 1  # 6 segments, 4 points between each pair of cells
+    assert "fixed resolution: 31 points" in panel.label.value
+    panel.resolution.value = 1
+    assert len(panel.path) == 6 * 2 + 1
+    panel.adaptive.value = True
+    panel.straight_resolution.value = 0
+    assert len(panel.path) < adaptive  # sparser straight runs, the turn as dense as before
+    np.testing.assert_allclose(panel.path.points[-1], (3.5, 3.5))
+
+
+def test_corrective_turn_panel_hides_points_after_a_far_turn():
+    panel = W.corrective_turn_panel(L_CELLS, horizon=20)
+    turn = panel.path.points[panel.path.turn_indices[0]]
+    np.testing.assert_allclose(turn, (3.5, 0.5))
+    # 3 m before the turn, the window ends at the turning point: nothing north of y = 0.5.
+    assert np.all(panel.window[:, 1] == 0.5) and "points after the turn hidden" in panel.label.value
+    np.testing.assert_allclose(panel.window[-1, :2], turn)
+    panel.turn_correction.value = False
+    assert panel.window[:, 1].max() > 0.5 and "filter off" in panel.label.value
+    panel.turn_correction.value = True
+    panel.distance.value = 2.8  # 0.2 m before the corner: within the 0.43 m threshold
+    assert panel.window[:, 1].max() > 0.5 and "within the threshold" in panel.label.value
+    panel.threshold.value = 0.1
+    assert np.all(panel.window[:, 1] == 0.5)
+    panel.distance.value = panel.distance.max
+    assert "past the last turn" in panel.label.value
+    _png(panel)
