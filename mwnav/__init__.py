@@ -27,5 +27,12 @@ from mwnav.yaw import fix_yaw as fix_yaw
 from mwnav.yaw import unwrap_towards as unwrap_towards
 from mwnav.yaw import wrap_to_pi as wrap_to_pi
 # --- robot, controller, adaptive (mwnav/robot.py, mwnav/mpc.py, mwnav/adaptive.py) ---
+from mwnav.adaptive import AdaptiveWeights as AdaptiveWeights
+from mwnav.adaptive import Features as Features
+from mwnav.adaptive import WeightSchedule as WeightSchedule
+from mwnav.mpc import MPC as MPC
+from mwnav.mpc import MPCConfig as MPCConfig
+from mwnav.mpc import MPCSolution as MPCSolution
+from mwnav.robot import DiffDrive as DiffDrive
 # --- events and metrics (mwnav/events.py, mwnav/metrics.py) ---
 # --- mission (mwnav/mission.py) ---
