@@ -97,3 +97,28 @@ def test_corrective_turn_panel_hides_points_after_a_far_turn():
     panel.distance.value = panel.distance.max
     assert "past the last turn" in panel.label.value
     _png(panel)
+
+
+# --- 04 --------------------------------------------------------------------------------------
+def test_shooting_panel_compares_both_transcriptions():
+    config = mwnav.PathConfig(resolution=10)
+    path = mwnav.build_reference_path(L_CELLS, config=config, adaptive=False)
+    panel = W.shooting_panel(path, config=mwnav.MPCConfig(horizon=10), ticks=3, horizons=(5, 10, 5))
+    first = panel.stats
+    assert {s.horizon for s in first.values()} == {10} and "N = 10" in panel.label.value
+    panel.horizon.value = 5
+    stats = panel.stats
+    assert {name: s.shooting for name, s in stats.items()} == {
+        "single": "single",
+        "multiple": "multiple",
+    }
+    for s in stats.values():
+        assert s.horizon == 5 and s.prediction.shape == (6, 3) and len(s.iterations) == 3
+        assert s.solve_ms > 0 and s.build_s > 0
+    np.testing.assert_allclose(stats["single"].first_control, stats["multiple"].first_control,
+                               atol=1e-4)  # fmt: skip
+    assert "N = 5" in panel.label.value and "multiple" in panel.label.value
+    lines = {line.get_gid(): line for line in panel.fig.axes[0].lines if line.get_gid()}
+    np.testing.assert_allclose(lines["multiple"].get_xydata(), stats["multiple"].prediction[:, :2])
+    panel.horizon.value = 10
+    assert panel.stats["single"] is first["single"]  # cached: no rebuild when coming back

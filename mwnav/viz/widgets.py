@@ -24,15 +24,19 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
+from mwnav.mpc import MPC, MPCConfig
 from mwnav.paths import PathConfig, build_reference_path, nearest_index, reference_window
+from mwnav.robot import step
 from mwnav.viz.plots import plot_known_map, plot_reference_path
 from mwnav.yaw import fix_yaw
 
 __all__ = [
     "MappingFrame",
+    "ShootingStats",
     "corrective_turn_panel",
     "mapping_replay_panel",
     "path_resolution_panel",
+    "shooting_panel",
     "yaw_dials_panel",
 ]
 
@@ -345,3 +349,119 @@ def corrective_turn_panel(cells, *, cell_size: float = 1.0, horizon: int = 20):
         ``.threshold`` (FloatSlider, m), ``.window`` ((horizon, 3) array given to the MPC).
     """
     return CorrectiveTurnPanel(cells, cell_size, horizon)
+
+
+# --- 04: single vs multiple shooting ------------------------------------------------------------
+@dataclass(frozen=True)
+class ShootingStats:
+    """One transcription at one horizon, tracking a path for a few ticks from the same pose.
+
+    ``prediction`` is the first (cold) solve's predicted states, (N+1, 3); ``first_control`` its
+    ``(v, w)``; ``solve_ms`` the median wall-clock ms per solve over the warm-started ticks;
+    ``iterations`` the solver's iterations per tick (the first one cold); ``build_s`` the seconds
+    spent building the NLP.
+    """
+
+    shooting: str
+    horizon: int
+    prediction: np.ndarray
+    first_control: tuple[float, float]
+    solve_ms: float
+    iterations: tuple[int, ...]
+    build_s: float
+
+
+def track(path, pose, config: MPCConfig, *, ticks: int, speed: float) -> ShootingStats:
+    """Run ``ticks`` MPC ticks along ``path`` on the kinematic model (no simulator, no map)."""
+    mpc = MPC(config)
+    x = np.asarray(pose, dtype=float)
+    N, progress = config.horizon, 0
+    prediction, first, times, iterations = None, None, [], []
+    for _ in range(ticks):
+        progress = nearest_index(path, x[:2], min_index=progress)
+        window = reference_window(path, x, N, start_index=progress, turn_correction=False)
+        sol = mpc.solve(x, window, np.tile([speed, 0.0], (N, 1)))
+        if prediction is None:
+            prediction, first = sol.x, sol.command
+        else:
+            times.append(sol.solve_time)
+        iterations.append(sol.iterations)
+        x = step(x, sol.u[0], config.dt, config.integrator)
+    solve_ms = 1e3 * float(np.median(times)) if times else float("nan")
+    return ShootingStats(config.shooting, N, prediction, first, solve_ms, tuple(iterations),
+                         mpc.build_time)  # fmt: skip
+
+
+class ShootingPanel(_Panel):
+    """A horizon slider; both transcriptions solve the same problem at that horizon."""
+
+    def __init__(self, path, pose, config: MPCConfig, ticks: int, speed: float, horizons):
+        self.path, self.pose, self.config = path, tuple(pose), config
+        self.ticks, self.speed = ticks, speed
+        lo, hi, stride = horizons
+        self.horizon = _slider("horizon N", config.horizon, lo, hi, stride, kind=widgets.IntSlider)
+        super().__init__([self.horizon], figsize=(6.4, 4.4))
+        self._cache: dict[tuple[str, int], ShootingStats] = {}
+        self.stats: dict[str, ShootingStats] = {}
+        self._observe(self.horizon)
+        self.update()
+
+    def run(self, shooting: str, horizon: int) -> ShootingStats:
+        """The statistics of one transcription at one horizon (cached: a rebuild takes time)."""
+        key = (shooting, horizon)
+        if key not in self._cache:
+            cfg = MPCConfig(**{**vars(self.config), "horizon": horizon, "shooting": shooting})
+            self._cache[key] = track(self.path, self.pose, cfg, ticks=self.ticks, speed=self.speed)
+        return self._cache[key]
+
+    def update(self) -> None:
+        N = int(self.horizon.value)
+        self.stats = {s: self.run(s, N) for s in ("single", "multiple")}
+        self.fig.clear()
+        ax = self.fig.add_subplot()
+        plot_reference_path(self.path, ax=ax, cell_size=self.path.cell_size, color="0.7",
+                            label="reference path")  # fmt: skip
+        for (name, st), style in zip(self.stats.items(), ("-", "--"), strict=True):
+            ax.plot(st.prediction[:, 0], st.prediction[:, 1], style, linewidth=2, gid=name,
+                    label=f"{name} shooting: predicted x(1..{N})")  # fmt: skip
+        ax.legend(fontsize=8, loc="best")
+        rows = "".join(
+            f"<tr><td>{st.shooting}</td><td>{st.solve_ms:.2f}</td>"
+            f"<td>{np.mean(st.iterations[1:] or st.iterations):.1f}</td>"
+            f"<td>{st.iterations[0]}</td><td>{st.build_s * 1e3:.0f}</td></tr>"
+            for st in self.stats.values()
+        )
+        self.label.value = (
+            f"<table><tr><th>N = {N}</th><th>ms / solve (warm)</th><th>iterations (warm)</th>"
+            f"<th>iterations (cold)</th><th>build ms</th></tr>{rows}</table>"
+        )
+        self._render()
+
+
+def shooting_panel(path, *, pose=None, config: MPCConfig | None = None, ticks: int = 6,
+                   speed: float = 0.6, horizons=(5, 40, 5)) -> ShootingPanel:  # fmt: skip
+    """Single vs multiple shooting on the same tracking problem, with a horizon slider.
+
+    Parameters
+    ----------
+    path : ReferencePath
+        The path to track.
+    pose : (x, y, yaw), optional
+        Where the robot starts (default: the path's first point and yaw).
+    config : MPCConfig, optional
+        Everything but ``horizon`` and ``shooting``, which the panel sets.
+    ticks : int
+        MPC ticks per transcription and horizon (on the kinematic model).
+    speed : float
+        The reference speed ``u_ref`` (m/s).
+    horizons : (lo, hi, step)
+        The slider's range.
+
+    Returns
+    -------
+    ShootingPanel
+        ``.horizon`` (IntSlider), ``.stats`` (``{"single": ShootingStats, "multiple": ...}``).
+    """
+    if pose is None:
+        pose = (*path.points[0], float(path.yaw[0]))
+    return ShootingPanel(path, pose, config or MPCConfig(), ticks, speed, horizons)
