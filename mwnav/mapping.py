@@ -31,14 +31,14 @@ class MapConfig:
     ----------
     vote_threshold : int
         Hit points a cell needs before it is blocked. 3 rejects the odd stray point (a ray that
-        clips an obstacle's corner and, pushed along, lands in the free neighbour; a noisy range)
+        clips an obstacle's corner; a noisy range)
         while a real obstacle face in range collects tens of points in a single scan (667 rays
         over 190 degrees are 5 mm apart per metre of range), so it is still blocked at first sight.
     hit_push : float
-        Metres each hit point is moved further along its ray. A ray that stops on an obstacle's
-        face gives a point exactly on the cell boundary, which floor division may put in the free
-        cell in front; pushed a little, it lands inside the obstacle cell. Keep it a few times the
-        range noise and well below half a cell.
+        Metres each hit point is moved across the grid line nearest to it, away from the sensor.
+        A ray that stops on an obstacle's face gives a point exactly on the cell boundary, which
+        floor division may put in the free cell in front; pushed a little, it lands inside the
+        obstacle cell. Keep it a few times the range noise and well below half a cell.
     accumulate : bool
         True (the paper's incremental map): votes add up over scans. False: each scan votes on its
         own, so only a cell hit ``vote_threshold`` times in one scan is blocked; more robust to
@@ -211,8 +211,9 @@ class KnownMap:
         """Add one LiDAR scan's hit points (world frame) and block the cells with enough votes.
 
         Non-finite points (no return) are dropped and counted in :attr:`dropped`; points off the
-        grid (the walls) are ignored. Each point is pushed ``config.hit_push`` metres further
-        along its ray from ``origin_xy`` before it votes.
+        grid (the walls) are ignored. Each point is pushed ``config.hit_push`` metres across the
+        grid line nearest to it, away from ``origin_xy``, so that it votes for the cell whose face
+        it hit.
 
         Parameters
         ----------
@@ -245,13 +246,15 @@ class KnownMap:
             self._never[robot_cell] = True
 
         if hx.size:
-            dx, dy = hx - ox, hy - oy
-            r = np.hypot(dx, dy)
-            # Push along the unit ray; a point at the origin (r = 0) stays where it is.
-            scale = np.divide(self.config.hit_push, r, out=np.zeros_like(r), where=r > 0)
+            # Obstacles fill whole cells, so a true hit lies on a grid line: push the point across
+            # the nearest grid line, in the ray's direction along that axis. Pushing along the ray
+            # itself would carry hits near a face's end into the free neighbour cell.
             inv = 1.0 / self.cell_size
-            i = np.floor((hx + dx * scale) * inv)
-            j = np.floor((hy + dy * scale) * inv)
+            u, v = hx * inv, hy * inv
+            on_vertical = np.abs(u - np.round(u)) <= np.abs(v - np.round(v))
+            push = self.config.hit_push * inv
+            i = np.floor(u + np.where(on_vertical, np.sign(hx - ox) * push, 0.0))
+            j = np.floor(v + np.where(on_vertical, 0.0, np.sign(hy - oy) * push))
             inside = (i >= 0) & (i < self.size) & (j >= 0) & (j < self.size)
             flat = i[inside].astype(np.intp) * self.size + j[inside].astype(np.intp)
             # bincount is np.add.at's result (a count per cell), several times faster.

@@ -1,0 +1,257 @@
+"""A mission: where the simulator (the ground truth) and the navigator (the robot's belief) meet.
+
+:func:`simulate` runs the three-line loop of the closed system::
+
+    observation = simulator.observe()
+    v, w = navigator.step(observation, dt)
+    simulator.step(v, w, dt)
+
+and records what happened into a :class:`MissionResult`: the true trajectory, the references the
+controller was given, the planned paths, the events, and the paper's metrics.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mwnav.adaptive import Features
+from mwnav.events import Event, EventKind
+from mwnav.metrics import Metrics, cross_track_error, jerk_paper, jerk_true, rms
+from mwnav.mpc import MPCConfig
+from mwnav.navigator import Navigator, NavigatorConfig, TickTimes
+from mwnav.robot import DiffDrive
+from mwnav.sim import SimConfig, Simulator
+from mwnav.world import GridWorld
+
+__all__ = ["MissionConfig", "MissionResult", "Trajectory", "simulate"]
+
+Cell = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    """Settings of a mission beyond the controller's.
+
+    Attributes
+    ----------
+    control_period : float or None
+        Seconds between control ticks; None uses the MPC's ``dt`` so that the warm start's
+        one-step shift matches the time that really passed.
+    navigator : NavigatorConfig
+        Thresholds of the navigation loop.
+    sim : SimConfig
+        Physics step and sensor models (noise and dropouts are off by default).
+    robot : DiffDrive
+        The robot, shared by the simulator and the controller's model.
+    """
+
+    control_period: float | None = None
+    navigator: NavigatorConfig = field(default_factory=NavigatorConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    robot: DiffDrive = field(default_factory=DiffDrive)
+
+    def __post_init__(self) -> None:
+        if self.control_period is not None and not self.control_period > 0:
+            raise ValueError(
+                f"MissionConfig.control_period must be positive or None, got {self.control_period}"
+            )
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """The true pose and the executed velocities at every control tick."""
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    yaw: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {k: np.round(getattr(self, k), 6).tolist() for k in ("t", "x", "y", "yaw", "v", "w")}
+
+
+@dataclass
+class MissionResult:
+    """Everything a mission produced.
+
+    Attributes
+    ----------
+    world : GridWorld
+        The ground truth the simulator ran (for plots; the navigator never saw its obstacles).
+    trajectory : Trajectory
+        True pose and executed (v, w) per tick.
+    references : ndarray, shape (K, 3)
+        The first reference point (x, y, yaw) the MPC was given at each tick.
+    cte : ndarray, shape (K,)
+        Cross-track error per tick: the distance to the reference path active at that tick.
+    paths : list of ndarray
+        Every planned reference path, (M, 2) points each, in planning order.
+    events : list of Event
+        The typed log, simulator collisions included, sorted by time.
+    order : list of tuple
+        Cells reached in visit order.
+    discovered : frozenset
+        The cells the known map blocked from the LiDAR.
+    metrics : Metrics
+        The paper's metrics for this mission.
+    times : TickTimes
+        Wall-clock seconds spent in mapping, planning and MPC (and ``physics``), summed.
+    """
+
+    world: GridWorld
+    trajectory: Trajectory
+    references: np.ndarray
+    cte: np.ndarray
+    paths: list[np.ndarray]
+    events: list[Event]
+    order: list[Cell]
+    discovered: frozenset
+    metrics: Metrics
+    times: dict[str, float] = field(default_factory=dict)
+
+    def events_of(self, kind: EventKind) -> list[Event]:
+        """The events of one kind, in time order."""
+        return [e for e in self.events if e.kind == kind]
+
+    def to_dict(self, *, trajectory: bool = False) -> dict:
+        """JSON-ready metrics and events (and the trajectory when asked)."""
+        d = {
+            "world": json.loads(self.world.to_json()),
+            "metrics": self.metrics.to_dict(),
+            "order": [list(c) for c in self.order],
+            "discovered": sorted([list(c) for c in self.discovered]),
+            "events": [e.to_dict() for e in self.events],
+            "times": {k: round(v, 6) for k, v in self.times.items()},
+        }
+        if trajectory:
+            d["trajectory"] = self.trajectory.to_dict()
+        return d
+
+    def to_json(self, *, trajectory: bool = False, indent: int | None = 2) -> str:
+        """The result as JSON text (see :meth:`to_dict`)."""
+        return json.dumps(self.to_dict(trajectory=trajectory), indent=indent)
+
+
+def simulate(
+    world: GridWorld,
+    *,
+    features: Features | None = None,
+    method: str = "exact",
+    gamma: float = 2.0,
+    mpc: MPCConfig | None = None,
+    seed: int = 0,
+    max_time: float = 600.0,
+    config: MissionConfig | None = None,
+    progress: Callable[[float, int, int], None] | None = None,
+) -> MissionResult:
+    """Drive the robot through ``world``, which it does not know, and measure how it went.
+
+    Parameters
+    ----------
+    world : GridWorld
+        The ground truth, seen only by the simulator.
+    features : Features, optional
+        Table I's switches (all on by default).
+    method, gamma : str, float
+        Next-waypoint method and the probabilistic method's gamma.
+    mpc : MPCConfig, optional
+        Controller settings.
+    seed : int
+        Seeds the sensors' noise and the probabilistic method.
+    max_time : float
+        Simulated seconds after which the mission stops unfinished.
+    config : MissionConfig, optional
+        Control period, navigator, simulator and robot settings.
+    progress : callable, optional
+        Called as ``progress(t, reached, total)`` after every tick (the CLI's progress bar).
+
+    Returns
+    -------
+    MissionResult
+    """
+    if not isinstance(world, GridWorld):
+        raise TypeError(f"simulate() needs a GridWorld, got {type(world).__name__}")
+    if not max_time > 0:
+        raise ValueError(f"max_time must be positive, got {max_time}")
+    config = config or MissionConfig()
+    mpc = mpc or MPCConfig()
+    dt = config.control_period or mpc.dt
+    sim = Simulator(world, robot=config.robot, config=config.sim, seed=seed)
+    nav = Navigator(
+        world.task(), features=features, method=method, gamma=gamma, mpc=mpc,
+        config=config.navigator, robot=config.robot, seed=seed,
+    )  # fmt: skip
+    total = len(world.waypoints) + 1
+    rows, references, cte = [], [], []
+    physics = 0.0
+    wall_start = time.perf_counter()
+    while sim.t < max_time and not nav.done:
+        observation = sim.observe()
+        v, w = nav.step(observation, dt)
+        tic = time.perf_counter()
+        sim.step(v, w, dt)
+        physics += time.perf_counter() - tic
+        x, y, yaw = sim.true_pose
+        rows.append((sim.t, x, y, yaw, *sim.true_velocity))
+        if nav.window is not None and nav.path is not None:
+            references.append(nav.window[0])
+            cte.append(cross_track_error((x, y), nav.path.points))
+        if progress is not None:
+            progress(sim.t, len(nav.reached), total)
+    wall = time.perf_counter() - wall_start
+    return _result(world, sim, nav, rows, references, cte, dt, wall, physics)
+
+
+def _result(world, sim, nav, rows, references, cte, dt, wall, physics) -> MissionResult:
+    data = np.array(rows, dtype=float).reshape(-1, 6)
+    trajectory = Trajectory(*(data[:, k] for k in range(6)))
+    collisions = [
+        Event(c.t, EventKind.COLLISION, c.cell, f"contact at ({c.x:.2f}, {c.y:.2f})")
+        for c in sim.collisions
+    ]
+    events = sorted(nav.events + collisions, key=lambda e: e.t)
+    goal_reached = bool(nav.reached) and nav.reached[-1] == world.goal
+    ticks = len(data)
+    metrics = Metrics(
+        cte_rms=rms(np.asarray(cte)),
+        jerk_linear=jerk_paper(trajectory.v, dt),
+        jerk_angular=jerk_paper(trajectory.w, dt),
+        jerk_linear_true=jerk_true(trajectory.v, dt),
+        jerk_angular_true=jerk_true(trajectory.w, dt),
+        traversal_time=float(trajectory.t[-1]) if ticks else 0.0,
+        control_hz=ticks / wall if wall > 0 else float("nan"),
+        realtime_factor=float(trajectory.t[-1]) / wall if ticks and wall > 0 else float("nan"),
+        collisions=len(collisions),
+        reached=list(nav.reached),
+        unreachable=list(nav.unreachable),
+        success=goal_reached and not collisions,
+    )
+    times = {**vars(nav.times), "physics": physics, "wall": wall, "ticks": float(ticks)}
+    return MissionResult(
+        world=world,
+        trajectory=trajectory,
+        references=np.array(references, dtype=float).reshape(-1, 3),
+        cte=np.asarray(cte, dtype=float),
+        paths=list(nav.paths),
+        events=events,
+        order=list(nav.reached),
+        discovered=frozenset(nav.known_map.blocked),
+        metrics=metrics,
+        times=times,
+    )
+
+
+def under_test() -> bool:
+    """True under ``make test`` (``MWNAV_TEST_MODE=1``): notebooks shorten their long loops."""
+    return os.environ.get("MWNAV_TEST_MODE", "") not in ("", "0")
+
+
+__all__ += ["TickTimes", "under_test"]

@@ -1,0 +1,368 @@
+"""The navigator: one control tick of the paper's stack, from sensor readings to a command.
+
+The navigator is told the task (grid size, start, waypoints, goal) and sees only its sensors'
+readings; it never touches the simulator or the world's obstacles. Each tick it runs the data flow
+of ``DESIGN.md``:
+
+1. mapping: LiDAR hits -> votes per cell -> newly blocked cells -> graph vertices removed;
+2. if the map changed or a waypoint was reached: choose the next waypoint and plan a path to it;
+3. the reference window (nearest path point, corrective-turn filter, yaw unwrapped near the robot);
+4. the weights (fixed, or the adaptive schedule);
+5. the MPC solve, with a safe fallback when the solver fails.
+
+Stuck detection and recovery sit around step 5: when the robot makes no progress for a while it
+stops, backs off and replans.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mwnav.adaptive import AdaptiveWeights, Features, WeightSchedule
+from mwnav.events import Event, EventKind
+from mwnav.mapping import KnownMap, MapConfig, NoPath
+from mwnav.mpc import MPC, MPCConfig
+from mwnav.ordering import order_waypoints
+from mwnav.paths import (
+    PathConfig,
+    ReferencePath,
+    build_reference_path,
+    nearest_index,
+    reference_window,
+)
+from mwnav.robot import DiffDrive
+from mwnav.world import Task
+from mwnav.yaw import wrap_to_pi
+
+__all__ = ["Navigator", "NavigatorConfig", "TickTimes"]
+
+Cell = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class NavigatorConfig:
+    """Settings of the navigator; every threshold of the loop lives here.
+
+    Attributes
+    ----------
+    reach_tolerance : float
+        A waypoint counts as reached when the robot's estimated position is this close to its
+        cell centre, m.
+    cruise_speed : float
+        The reference linear velocity ``u_ref`` given to the MPC along the path, m/s.
+    ordering_cost : {"euclidean", "path"}
+        Cost between waypoints for the next-waypoint choice: straight-line distance (the paper)
+        or the shortest-path length on the current known map.
+    path, map : PathConfig, MapConfig
+        Reference-path and known-map settings.
+    schedule : WeightSchedule
+        The adaptive weight schedule (used when ``Features.adaptive_weights`` is on).
+    stuck_time, stuck_distance : float
+        The robot is stuck when, for ``stuck_time`` seconds, it got no closer than
+        ``stuck_distance`` to its target and its path progress did not advance.
+    backoff_time, backoff_speed : float
+        Recovery: drive backwards at ``backoff_speed`` (m/s, negative) for ``backoff_time`` s.
+    max_fallbacks : int
+        Consecutive solver failures served from the shifted previous plan before stopping.
+    """
+
+    reach_tolerance: float = 0.25
+    cruise_speed: float = 0.7
+    ordering_cost: str = "euclidean"
+    path: PathConfig = field(default_factory=PathConfig)
+    map: MapConfig = field(default_factory=MapConfig)
+    schedule: WeightSchedule = field(default_factory=WeightSchedule)
+    stuck_time: float = 6.0
+    stuck_distance: float = 0.05
+    backoff_time: float = 1.0
+    backoff_speed: float = -0.2
+    max_fallbacks: int = 3
+
+    def __post_init__(self) -> None:
+        positive = ("reach_tolerance", "cruise_speed", "stuck_time", "stuck_distance")
+        for name in positive + ("backoff_time",):
+            if not getattr(self, name) > 0:
+                raise ValueError(
+                    f"NavigatorConfig.{name} must be positive, got {getattr(self, name)}"
+                )
+        if self.ordering_cost not in ("euclidean", "path"):
+            raise ValueError(
+                f"NavigatorConfig.ordering_cost must be 'euclidean' or 'path', "
+                f"got {self.ordering_cost!r}"
+            )
+        if self.backoff_speed >= 0:
+            raise ValueError(
+                f"NavigatorConfig.backoff_speed must be negative, got {self.backoff_speed}"
+            )
+        if self.max_fallbacks < 0:
+            raise ValueError(
+                f"NavigatorConfig.max_fallbacks must be >= 0, got {self.max_fallbacks}"
+            )
+
+
+@dataclass
+class TickTimes:
+    """Wall-clock seconds spent in each stage, summed over the ticks so far."""
+
+    mapping: float = 0.0
+    planning: float = 0.0
+    mpc: float = 0.0
+
+
+class Navigator:
+    """Drives the robot through ``task`` from its sensor readings alone.
+
+    Parameters
+    ----------
+    task : Task
+        What the robot is told: grid size, start, waypoints and goal (no obstacles).
+    features : Features
+        Table I's switches: adaptive resolution, turn correction, adaptive weights.
+    method : str or callable
+        Next-waypoint method for :func:`mwnav.order_waypoints`, or your own strategy: a callable
+        ``strategy(start, waypoints, goal, cost) -> list`` returning the remaining waypoints in
+        visiting order followed by the goal (only its first element is used).
+    gamma : float
+        Search-space limiting factor of the probabilistic method.
+    mpc : MPCConfig
+        The controller's settings.
+    config : NavigatorConfig
+        Thresholds of the loop.
+    robot : DiffDrive
+        The robot's parameters.
+    seed : int
+        Seeds the probabilistic method.
+    controller : object, optional
+        Replaces the MPC: anything with ``config.horizon``, ``solve(x0, x_ref, u_ref, weights)``
+        returning an object with ``u``, ``success`` and ``status``, and ``reset()``.
+    """
+
+    def __init__(
+        self,
+        task: Task,
+        *,
+        features: Features | None = None,
+        method: str | Callable = "exact",
+        gamma: float = 2.0,
+        mpc: MPCConfig | None = None,
+        config: NavigatorConfig | None = None,
+        robot: DiffDrive | None = None,
+        seed: int = 0,
+        controller=None,
+    ) -> None:
+        self.task = task
+        self.features = features or Features()
+        self.method = method
+        self.gamma = gamma
+        self.config = config or NavigatorConfig()
+        self.robot = robot or DiffDrive()
+        self.mpc = controller if controller is not None else MPC(mpc or MPCConfig(), self.robot)
+        self.rng = np.random.default_rng(seed)
+        protected = (task.start, task.goal, *task.waypoints)
+        self.known_map = KnownMap(
+            task.size, cell_size=task.cell_size, config=self.config.map, protected=protected
+        )
+        self.weights = AdaptiveWeights(self.config.schedule)
+        self.remaining: list[Cell] = list(task.waypoints)
+        self.reached: list[Cell] = []
+        self.unreachable: list[Cell] = []
+        self.events: list[Event] = []
+        self.times = TickTimes()
+        self.target: Cell | None = None
+        self.path: ReferencePath | None = None
+        self.paths: list[np.ndarray] = []
+        self.progress = 0
+        self.done = False
+        self.window: np.ndarray | None = None
+        self._pose = np.array([*task.center(task.start), 0.0])
+        self._last_command = (0.0, 0.0)
+        self._t = 0.0
+        self._fallbacks = 0
+        self._backoff_until = -1.0
+        self._best = (math.inf, -1, 0.0)  # (distance to target, progress, time of last progress)
+
+    # --- estimation ---------------------------------------------------------------------------
+    def estimate_pose(self, observation, dt: float) -> np.ndarray:
+        """Pose from GPS and IMU; dead reckoning on the last command when a reading is missing."""
+        x, y, yaw = self._pose
+        v, w = self._last_command
+        if observation.imu_yaw is not None:
+            yaw = float(observation.imu_yaw)
+        else:
+            yaw = float(wrap_to_pi(yaw + w * dt))
+        if observation.gps is not None:
+            x, y = map(float, observation.gps)
+        else:
+            x, y = x + v * dt * math.cos(yaw), y + v * dt * math.sin(yaw)
+        self._pose = np.array([x, y, yaw])
+        return self._pose
+
+    # --- one tick ---------------------------------------------------------------------------
+    def step(self, observation, dt: float) -> tuple[float, float]:
+        """Run one control tick on ``observation`` and return the command ``(v, w)``.
+
+        ``dt`` is the time since the previous tick, used only for dead reckoning and stuck timing.
+        """
+        self._t = float(observation.t)
+        pose = self.estimate_pose(observation, dt)
+        if self.done:
+            return self._command(0.0, 0.0)
+        robot_cell = self._robot_cell(pose)
+
+        tic = time.perf_counter()
+        xs, ys = observation.lidar.points(pose)
+        newly_blocked = self.known_map.add_scan(pose[:2], xs, ys, robot_cell=robot_cell)
+        for cell in sorted(newly_blocked):
+            self._log(EventKind.OBSTACLE_FOUND, cell, "blocked on the known map")
+        self.times.mapping += time.perf_counter() - tic
+
+        tic = time.perf_counter()
+        reached_now = self._check_reached(pose)
+        if self.done:
+            self.times.planning += time.perf_counter() - tic
+            return self._command(0.0, 0.0)
+        if self.path is None or reached_now or self._path_blocked(newly_blocked):
+            self._replan(robot_cell, pose, reason="waypoint reached" if reached_now else "map")
+        self.times.planning += time.perf_counter() - tic
+        if self.done or self.path is None:
+            return self._command(0.0, 0.0)
+
+        if self._t < self._backoff_until:
+            return self._command(self.config.backoff_speed, 0.0)
+        if self._is_stuck(pose):
+            return self._recover(robot_cell, pose)
+
+        tic = time.perf_counter()
+        command = self._control(pose)
+        self.times.mpc += time.perf_counter() - tic
+        return self._command(*command)
+
+    # --- pieces of the tick --------------------------------------------------------------
+    def _robot_cell(self, pose: np.ndarray) -> Cell:
+        i, j = self.task.cell_of(pose[0], pose[1])
+        n = self.task.size - 1
+        return (min(max(i, 0), n), min(max(j, 0), n))
+
+    def _check_reached(self, pose: np.ndarray) -> bool:
+        """Mark every remaining waypoint (the goal only when it is the last) within tolerance."""
+        reached = False
+        tol = self.config.reach_tolerance
+        for cell in list(self.remaining):
+            if math.dist(pose[:2], self.task.center(cell)) < tol:
+                self.remaining.remove(cell)
+                self.reached.append(cell)
+                self._log(EventKind.WAYPOINT_REACHED, cell, f"{len(self.reached)} reached")
+                reached = True
+        if not self.remaining and math.dist(pose[:2], self.task.center(self.task.goal)) < tol:
+            self.reached.append(self.task.goal)
+            self._log(EventKind.WAYPOINT_REACHED, self.task.goal, "goal reached")
+            self.done = True
+            reached = True
+        return reached
+
+    def _path_blocked(self, newly_blocked: set[Cell]) -> bool:
+        # The paper replans whenever the map changes; replanning is cheap, so we do the same
+        # but only when the change touches the path ahead (the result is identical otherwise).
+        if not newly_blocked or self.path is None:
+            return bool(newly_blocked)
+        return any(cell in newly_blocked for cell in self.path.cells)
+
+    def _drop_unreachable(self, robot_cell: Cell) -> None:
+        for cell in list(self.remaining):
+            if not self.known_map.is_reachable(robot_cell, cell):
+                self.remaining.remove(cell)
+                self.unreachable.append(cell)
+                self._log(EventKind.WAYPOINT_UNREACHABLE, cell, "walled in on the known map")
+
+    def _replan(self, robot_cell: Cell, pose: np.ndarray, reason: str) -> None:
+        self._drop_unreachable(robot_cell)
+        goal = self.task.goal
+        if not self.known_map.is_reachable(robot_cell, goal):
+            self._log(EventKind.WAYPOINT_UNREACHABLE, goal, "the goal is walled in: mission ends")
+            self.unreachable.append(goal)
+            self.done = True
+            self.path = None
+            return
+        cost = self.known_map.path_cost() if self.config.ordering_cost == "path" else "euclidean"
+        if callable(self.method):
+            order = list(self.method(robot_cell, list(self.remaining), goal, cost))
+        else:
+            order = order_waypoints(
+                robot_cell, self.remaining, goal, method=self.method, cost=cost,
+                gamma=self.gamma, rng=self.rng,
+            )  # fmt: skip
+        self.target = order[0]
+        try:
+            cells = self.known_map.shortest_path(robot_cell, self.target)
+        except NoPath as err:  # cannot happen after _drop_unreachable; kept as a safe guard
+            self._log(EventKind.WAYPOINT_UNREACHABLE, self.target, str(err))
+            self.remaining.remove(self.target)
+            self.unreachable.append(self.target)
+            return self._replan(robot_cell, pose, reason)
+        self.path = build_reference_path(
+            cells,
+            cell_size=self.task.cell_size,
+            config=self.config.path,
+            adaptive=self.features.adaptive_resolution,
+            start_yaw=float(pose[2]),
+        )
+        self.paths.append(self.path.points)
+        self.progress = 0
+        self._best = (math.inf, -1, self._t)
+        self._log(EventKind.REPLANNED, self.target, f"{reason}: {len(cells)} cells to target")
+
+    def _control(self, pose: np.ndarray) -> tuple[float, float]:
+        horizon = self.mpc.config.horizon
+        self.progress = nearest_index(self.path, pose[:2], min_index=self.progress)
+        window = reference_window(
+            self.path,
+            pose,
+            horizon,
+            start_index=self.progress,
+            turn_correction=self.features.turn_correction,
+            threshold=self.config.path.turn_threshold,
+        )
+        self.window = window
+        # Reference speed along distinct points, zero where the window is padded with its end.
+        moving = np.r_[True, np.any(np.diff(window[:, :2], axis=0) != 0, axis=1)]
+        u_ref = np.zeros((horizon, 2))
+        u_ref[:, 0] = np.where(moving, self.config.cruise_speed, 0.0)
+        weights = self.weights.update(window, pose) if self.features.adaptive_weights else None
+        solution = self.mpc.solve(pose, window, u_ref, weights=weights)
+        if solution.success:
+            self._fallbacks = 0
+            return float(solution.u[0, 0]), float(solution.u[0, 1])
+        self._fallbacks += 1
+        if self._fallbacks > self.config.max_fallbacks:
+            self._log(EventKind.SOLVER_FALLBACK, None, f"{solution.status}: stopping")
+            return 0.0, 0.0
+        self._log(EventKind.SOLVER_FALLBACK, None, f"{solution.status}: shifted previous plan")
+        return float(solution.u[0, 0]), float(solution.u[0, 1])
+
+    def _is_stuck(self, pose: np.ndarray) -> bool:
+        distance = math.dist(pose[:2], self.task.center(self.target))
+        best_distance, best_progress, since = self._best
+        if distance < best_distance - self.config.stuck_distance or self.progress > best_progress:
+            self._best = (min(distance, best_distance), self.progress, self._t)
+            return False
+        return self._t - since > self.config.stuck_time
+
+    def _recover(self, robot_cell: Cell, pose: np.ndarray) -> tuple[float, float]:
+        self._log(EventKind.STUCK, robot_cell, f"no progress for {self.config.stuck_time:.1f} s")
+        self._log(EventKind.RECOVERY, robot_cell, "stop, back off, replan")
+        self._backoff_until = self._t + self.config.backoff_time
+        self.mpc.reset()
+        self._replan(robot_cell, pose, reason="recovery")
+        return self._command(0.0, 0.0)
+
+    def _command(self, v: float, w: float) -> tuple[float, float]:
+        self._last_command = (v, w)
+        return v, w
+
+    def _log(self, kind: EventKind, cell: Cell | None, detail: str) -> None:
+        self.events.append(Event(self._t, kind, cell, detail))
