@@ -15,6 +15,7 @@ import umsgpack
 from matplotlib.colors import to_hex
 from test_plots import WORLD, fake_mission
 
+from mwnav import GridWorld
 from mwnav.events import EventKind
 from mwnav.viz import (
     FIG1,
@@ -217,3 +218,31 @@ def test_live_scene_shuts_down_when_the_block_raises():
 def test_live_scene_without_a_server_at_the_url_says_so():
     with pytest.raises(MeshcatUnavailable, match="no meshcat server answered"):
         LiveScene(zmq_url="tcp://127.0.0.1:5", timeout=0.3)
+
+
+@pytest.fixture(scope="module")
+def real_result():
+    from mwnav.mission import simulate
+
+    world = GridWorld(5, (0, 0), (4, 4), [(4, 1), (3, 3)], [(2, 1), (3, 2), (4, 2)])
+    return simulate(world, max_time=60.0)
+
+
+def test_a_real_mission_result_plots_and_exports(real_result):
+    import matplotlib.pyplot as plt
+
+    from mwnav.viz import plot_mission
+
+    ax = plot_mission(real_result)
+    labels = [t for t in ax.texts if t.get_gid() == "order-label"]
+    assert len(labels) == len(real_result.order) == 3
+    plt.close("all")
+    rec = SceneRecorder()
+    info = draw_mission(rec.visualizer(), real_result)
+    assert info.frames == min(300, len(real_result.trajectory.t))
+    paths = [p for p in rec.object_paths() if "/paths/" in p]
+    assert len(paths) == len(real_result.paths) > 0
+    tracks = _animation(rec)
+    for cell in real_result.discovered:
+        keys = tracks[f"{ROOT}/obstacles/discovered/{cell[0]}_{cell[1]}"][".visible"]
+        assert keys[-1]["value"] is True  # discovered by the end

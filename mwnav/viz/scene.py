@@ -239,7 +239,7 @@ def _setup(vis: Visualizer, world, palette: Palette) -> Visualizer:
     # y-up: [0, a, b] puts it a metres up and b metres south of the centre.
     root.set_transform(tf.translation_matrix([-extent / 2, -extent / 2, 0.0]))
     vis["/Cameras/default/rotated/<object>"].set_property(
-        "position", [0.0, 0.75 * extent, 0.55 * extent]
+        "position", [0.0, 0.8 * extent, 0.45 * extent]
     )
     return root
 
