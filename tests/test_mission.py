@@ -1,0 +1,123 @@
+"""Whole missions: a closed-loop regression against a stored trajectory, the result's contract,
+and ``mwnav run`` on good and bad input."""
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mwnav import Features, GridWorld, MPCConfig
+from mwnav.events import EventKind
+from mwnav.mission import MissionConfig, MissionResult, simulate
+from mwnav.run_cli import main as run_main
+
+REFERENCE = Path(__file__).parent / "data" / "regression_mission.npz"
+FIELDS = ("t", "x", "y", "yaw", "v", "w")
+
+
+def _regression_world() -> GridWorld:
+    # Small and fixed: two waypoints around an L of obstacles, so the run has turns, a discovery
+    # and a replan, and finishes in a few hundred ticks.
+    obstacles = [(1, 1), (2, 1), (3, 1), (3, 2), (1, 3)]
+    return GridWorld(5, (0, 0), (4, 4), [(4, 0), (2, 2)], obstacles)
+
+
+@pytest.fixture(scope="module")
+def regression_run() -> MissionResult:
+    return simulate(_regression_world(), max_time=120.0)
+
+
+def test_closed_loop_matches_the_stored_reference_trajectory(regression_run):
+    """Tolerance: 2 cm and 0.02 rad pointwise. IPOPT's iterates differ in the last bits across BLAS
+    builds; over a closed loop those differences stay far below a centimetre unless the behaviour
+    changed (a different path, a different turn), which moves the robot by decimetres."""
+    traj = regression_run.trajectory
+    if os.environ.get("MWNAV_REGENERATE"):
+        REFERENCE.parent.mkdir(exist_ok=True)
+        np.savez_compressed(REFERENCE, **{k: getattr(traj, k) for k in FIELDS})
+    ref = np.load(REFERENCE)
+    assert len(traj.t) == len(ref["t"]), "the mission took a different number of ticks"
+    for k, tol in zip(FIELDS, (1e-9, 0.02, 0.02, 0.02, 0.02, 0.05), strict=True):
+        np.testing.assert_allclose(getattr(traj, k), ref[k], atol=tol, err_msg=k)
+
+
+def test_regression_mission_succeeds_with_its_events(regression_run):
+    m = regression_run.metrics
+    assert m.success and m.collisions == 0
+    assert m.reached[-1] == (4, 4) and set(m.reached) == {(4, 0), (2, 2), (4, 4)}
+    assert regression_run.order == m.reached
+    assert regression_run.discovered <= set(_regression_world().obstacles)
+    assert regression_run.events_of(EventKind.OBSTACLE_FOUND)
+    assert m.cte_rms < 0.10
+    assert 0 < m.traversal_time < 120.0
+    assert m.control_hz > 0 and m.realtime_factor > 0
+
+
+def test_result_arrays_line_up(regression_run):
+    r = regression_run
+    n = len(r.trajectory.t)
+    assert all(len(getattr(r.trajectory, k)) == n for k in FIELDS)
+    assert r.references.shape[1] == 3 and len(r.references) == len(r.cte) <= n
+    assert np.all(np.diff(r.trajectory.t) > 0)
+    assert all(p.ndim == 2 and p.shape[1] == 2 for p in r.paths)
+
+
+def test_result_to_json_round_trips_metrics_and_events(regression_run):
+    data = json.loads(regression_run.to_json(trajectory=True))
+    assert data["metrics"]["success"] is True
+    assert data["metrics"]["reached"][-1] == [4, 4]
+    kinds = {e["kind"] for e in data["events"]}
+    assert {"replanned", "waypoint_reached", "obstacle_found"} <= kinds
+    assert len(data["trajectory"]["x"]) == len(regression_run.trajectory.x)
+    assert GridWorld.from_json(json.dumps(data["world"])) == _regression_world()
+
+
+def test_features_off_still_completes_the_regression_world():
+    result = simulate(_regression_world(), features=Features(False, False, False), max_time=150)
+    assert result.metrics.reached[-1] == (4, 4)
+
+
+def test_simulate_rejects_bad_arguments():
+    with pytest.raises(TypeError, match="GridWorld"):
+        simulate({"size": 5})
+    with pytest.raises(ValueError, match="max_time"):
+        simulate(_regression_world(), max_time=0)
+    with pytest.raises(ValueError, match="control_period"):
+        MissionConfig(control_period=-1.0)
+
+
+def test_mwnav_run_writes_json_and_png(tmp_path, capsys):
+    world_file = tmp_path / "world.json"
+    world_file.write_text(_regression_world().to_json())
+    out_json, out_png = tmp_path / "m.json", tmp_path / "m.png"
+    code = run_main(
+        ["--world", str(world_file), "--quiet", "--json", str(out_json), "--png", str(out_png)]
+    )
+    printed = capsys.readouterr().out
+    assert code == 0
+    assert "cross-track error RMS (m)" in printed and "success                    True" in printed
+    assert json.loads(out_json.read_text())["metrics"]["success"] is True
+    assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_mwnav_run_bad_world_exits_2_with_the_invalid_world_message(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"size": 5, "start": [0, 0], "goal": [4, 4], "waypoints": [[9, 9]], '
+                   '"obstacles": []}')  # fmt: skip
+    assert run_main(["--world", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "invalid world" in err and "(9, 9)" in err and "Traceback" not in err
+    assert run_main(["--world", str(tmp_path / "missing.json")]) == 2
+    assert run_main(["--gamma", "0.5"]) == 2
+
+
+def test_mwnav_run_unknown_solver_is_a_clear_error(capsys):
+    assert run_main(["--solver", "magic", "--quiet"]) == 2
+    assert "solver" in capsys.readouterr().err
+
+
+def test_fast_solver_mission_also_succeeds():
+    result = simulate(_regression_world(), mpc=MPCConfig(solver="fatrop"), max_time=120.0)
+    assert result.metrics.success
