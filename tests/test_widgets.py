@@ -122,3 +122,24 @@ def test_shooting_panel_compares_both_transcriptions():
     np.testing.assert_allclose(lines["multiple"].get_xydata(), stats["multiple"].prediction[:, :2])
     panel.horizon.value = 10
     assert panel.stats["single"] is first["single"]  # cached: no rebuild when coming back
+
+
+# --- 02 --------------------------------------------------------------------------------------
+def test_ordering_panel_follows_gamma_and_n():
+    panel = W.ordering_panel(n=6, n_range=(4, 7), worlds=2, repeats=2, gammas=(1.0, 2.0, 4.0))
+    assert panel.point.n == 6 and panel.point.gamma == 2.0
+    assert panel.point.computation == pytest.approx(0.5)  # ceil(4! / 2) of 4! orders
+    panel.gamma.value = 1.0
+    assert panel.point.accuracy == 1.0 and panel.point.computation == 1.0
+    assert "accuracy 100 %" in panel.label.value
+    panel.gamma.value = 4.0
+    assert panel.point.computation == pytest.approx(0.25)
+    lines = {line.get_gid(): line for line in panel.fig.axes[0].lines if line.get_gid()}
+    np.testing.assert_allclose(lines["computation"].get_ydata(), [100, 50, 25])
+    assert lines["gamma"].get_xdata()[0] == 4.0
+    panel.n_waypoints.value = 7
+    assert panel.point.n == 7 and "120 orders" in panel.fig.axes[0].get_title()
+    assert panel.point.computation == pytest.approx(30 / 120)
+    # gamma = 1 always finds the optimum, the one exact computed
+    for start, waypoints, goal, best in panel.instances(7):
+        assert best == mwnav.ordering.best_cost(start, waypoints, goal).cost

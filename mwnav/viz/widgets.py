@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import io
 import math
+import time
 from dataclasses import dataclass, field
 
 import ipywidgets as widgets
@@ -32,9 +33,13 @@ from mwnav.yaw import fix_yaw
 
 __all__ = [
     "MappingFrame",
+    "OrderingPoint",
     "ShootingStats",
+    "adaptive_panel",
     "corrective_turn_panel",
     "mapping_replay_panel",
+    "mission_panel",
+    "ordering_panel",
     "path_resolution_panel",
     "shooting_panel",
     "yaw_dials_panel",
@@ -465,3 +470,299 @@ def shooting_panel(path, *, pose=None, config: MPCConfig | None = None, ticks: i
     if pose is None:
         pose = (*path.points[0], float(path.yaw[0]))
     return ShootingPanel(path, pose, config or MPCConfig(), ticks, speed, horizons)
+
+
+# --- 02: accuracy and computation of the probabilistic method (Fig. 6 in small) -----------------
+@dataclass(frozen=True)
+class OrderingPoint:
+    """The probabilistic method at one gamma on a few worlds with N tour points.
+
+    ``accuracy``: share of runs whose cost equals the optimum (within 1e-9); ``computation``: mean
+    orders examined relative to the whole space, ``(N - 2)!``; ``ms``: mean wall-clock ms per call.
+    """
+
+    n: int
+    gamma: float
+    accuracy: float
+    computation: float
+    ms: float
+
+
+class OrderingPanel(_Panel):
+    """Sliders for gamma and the number of tour points; Fig. 6's two curves, live."""
+
+    def __init__(self, n, gamma, n_range, worlds, repeats, gammas, seed):
+        self.worlds, self.repeats, self.gammas, self.seed = worlds, repeats, tuple(gammas), seed
+        self.n_waypoints = _slider("waypoints N (start, goal incl.)", n, *n_range, 1,
+                                   kind=widgets.IntSlider)  # fmt: skip
+        self.gamma = _slider("gamma", gamma, 1.0, max(self.gammas), 0.1)
+        super().__init__([self.n_waypoints, self.gamma], figsize=(6.4, 4.0))
+        self._instances: dict[int, list] = {}
+        self._points: dict[tuple[int, float], OrderingPoint] = {}
+        self.point: OrderingPoint | None = None
+        self._observe(self.n_waypoints, self.gamma)
+        self.update()
+
+    def instances(self, n: int) -> list:
+        """``(start, waypoints, goal, optimum)`` of the panel's worlds with ``n`` tour points."""
+        from mwnav import ordering
+        from mwnav.world import GridWorld
+
+        if n not in self._instances:
+            rows = []
+            for k in range(self.worlds):
+                w = GridWorld.random(self.seed + k, n_waypoints=n - 2)
+                best = ordering.exact(w.start, list(w.waypoints), w.goal).cost
+                rows.append((w.start, list(w.waypoints), w.goal, best))
+            self._instances[n] = rows
+        return self._instances[n]
+
+    def evaluate(self, n: int, gamma: float) -> OrderingPoint:
+        """Run the probabilistic method ``repeats`` times on each world (cached per n, gamma)."""
+        from mwnav import ordering
+
+        key = (n, round(float(gamma), 6))
+        if key not in self._points:
+            hits, share, seconds, runs = 0, 0.0, 0.0, 0
+            space = math.factorial(n - 2)
+            for k, (start, waypoints, goal, best) in enumerate(self.instances(n)):
+                for r in range(self.repeats):
+                    rng = np.random.default_rng([self.seed, n, k, r])
+                    tic = time.perf_counter()
+                    res = ordering.probabilistic(start, waypoints, goal, gamma=gamma, rng=rng)
+                    seconds += time.perf_counter() - tic
+                    hits += res.cost <= best + 1e-9
+                    share += res.examined / space
+                    runs += 1
+            self._points[key] = OrderingPoint(n, float(gamma), hits / runs, share / runs,
+                                              1e3 * seconds / runs)  # fmt: skip
+        return self._points[key]
+
+    def update(self) -> None:
+        n, gamma = int(self.n_waypoints.value), float(self.gamma.value)
+        curve = [self.evaluate(n, g) for g in self.gammas]
+        self.point = pt = self.evaluate(n, gamma)
+        self.fig.clear()
+        ax = self.fig.add_subplot()
+        g = [c.gamma for c in curve]
+        ax.plot(g, [100 * c.accuracy for c in curve], "o-", color="C0", gid="accuracy",
+                label="accuracy (%)")  # fmt: skip
+        ax.plot(g, [100 * c.computation for c in curve], "o:", color="C1", gid="computation",
+                label="orders examined (% of gamma = 1)")  # fmt: skip
+        ax.axvline(gamma, color="0.5", linewidth=1, gid="gamma")
+        ax.plot([gamma, gamma], [100 * pt.accuracy, 100 * pt.computation], "ks", ms=6)
+        title = f"probabilistic method, N = {n}: {math.factorial(n - 2)} orders in all"
+        ax.set(xlabel="gamma", ylabel="%", ylim=(-5, 105), title=title)
+        ax.legend(fontsize=8, loc="center right")
+        self.label.value = (
+            f"gamma = {gamma:.2f}: accuracy {100 * pt.accuracy:.0f} % over {self.worlds} worlds x "
+            f"{self.repeats} runs, {100 * pt.computation:.1f} % of the orders examined, "
+            f"{pt.ms:.2f} ms per call"
+        )
+        self._render()
+
+
+def ordering_panel(*, n: int = 8, gamma: float = 2.0, n_range=(4, 9), worlds: int = 5,
+                   repeats: int = 4, gammas=(1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0),
+                   seed: int = 0) -> OrderingPanel:  # fmt: skip
+    """Fig. 6 in small: the probabilistic method's accuracy and computation against gamma.
+
+    ``n`` counts every point of the tour, start and goal included (the paper's reading, see
+    :mod:`mwnav.experiments.table2`), so there are ``(n - 2)!`` orders. Each point of the curves
+    runs the method ``repeats`` times on each of ``worlds`` random paper worlds.
+
+    Returns
+    -------
+    OrderingPanel
+        ``.gamma`` (FloatSlider), ``.n_waypoints`` (IntSlider), ``.point`` (:class:`OrderingPoint`
+        at the current values), ``.evaluate(n, gamma)``.
+    """
+    return OrderingPanel(n, gamma, n_range, worlds, repeats, gammas, seed)
+
+
+# --- 05 and 06: closed-loop runs (on an explicit Run button only) --------------------------------
+def _metrics_html(result) -> str:
+    m = result.metrics
+    rows = [
+        ("success", m.success),
+        ("reached", f"{len(m.reached)} / {len(result.world.waypoints) + 1}"),
+        ("unreachable", ", ".join(map(str, m.unreachable)) or "none"),
+        ("collisions", m.collisions), ("cross-track error RMS", f"{m.cte_rms:.3f} m"),
+        ("jerk, eq. 15-16 (lin / ang)", f"{m.jerk_linear:.4f} / {m.jerk_angular:.4f}"),
+        ("jerk, m/s^3 / rad/s^3", f"{m.jerk_linear_true:.2f} / {m.jerk_angular_true:.2f}"),
+        ("traversal time", f"{m.traversal_time:.1f} s"),
+        ("control rate", f"{m.control_hz:.0f} Hz ({m.realtime_factor:.1f}x real time)"),
+    ]  # fmt: skip
+    return "<table>" + "".join(f"<tr><td>{k}</td><td>{v}</td></tr>" for k, v in rows) + "</table>"
+
+
+def _features(panel):
+    from mwnav.adaptive import Features
+
+    return Features(adaptive_resolution=panel.adaptive_resolution.value,
+                    turn_correction=panel.turn_correction.value,
+                    adaptive_weights=panel.adaptive_weights.value)  # fmt: skip
+
+
+def _feature_boxes(panel, features) -> list[widgets.Widget]:
+    panel.adaptive_resolution = widgets.Checkbox(value=features.adaptive_resolution,
+                                                 description="adaptive resolution")  # fmt: skip
+    panel.turn_correction = widgets.Checkbox(value=features.turn_correction,
+                                             description="turn correction")  # fmt: skip
+    panel.adaptive_weights = widgets.Checkbox(value=features.adaptive_weights,
+                                              description="adaptive weights")  # fmt: skip
+    return [panel.adaptive_resolution, panel.turn_correction, panel.adaptive_weights]
+
+
+class AdaptivePanel(_Panel):
+    """Feature toggles and Q, R sliders; Run drives one mission and overlays it on the last one."""
+
+    def __init__(self, world, features, mpc: MPCConfig, max_time: float):
+        self.world, self.mpc, self.max_time = world, mpc, max_time
+        boxes = _feature_boxes(self, features)
+        qx, _, qyaw = mpc.Q
+        rv, rw = mpc.R
+        self.q_xy = _slider("Q x, y", qx, 0.0, 50.0, 0.5)
+        self.q_yaw = _slider("Q yaw", qyaw, 0.0, 20.0, 0.1)
+        self.r_v = _slider("R v", rv, 0.0, 5.0, 0.05)
+        self.r_w = _slider("R w", rw, 0.0, 2.0, 0.01)
+        self.run_button = widgets.Button(description="Run", button_style="primary")
+        self.run_button.on_click(lambda _button: self.run())
+        controls = [widgets.HBox(boxes), widgets.HBox([self.q_xy, self.q_yaw]),
+                    widgets.HBox([self.r_v, self.r_w]), self.run_button]  # fmt: skip
+        super().__init__(controls, figsize=(6.4, 5.2))
+        self.result = self.previous = None
+        self.label.value = "set the switches and weights, then press Run"
+
+    @property
+    def config(self) -> MPCConfig:
+        """The MPC settings the sliders describe (Q and R are unused with adaptive weights)."""
+        return MPCConfig(**{**vars(self.mpc), "Q": (self.q_xy.value, self.q_xy.value,
+                                                    self.q_yaw.value),
+                            "R": (self.r_v.value, self.r_w.value)})  # fmt: skip
+
+    def run(self):
+        """Drive one mission with the current settings; returns the MissionResult."""
+        from mwnav.mission import simulate
+
+        self.previous = self.result
+        self.result = simulate(self.world, features=_features(self), mpc=self.config,
+                               max_time=self.max_time)  # fmt: skip
+        self.update()
+        return self.result
+
+    def update(self) -> None:
+        if self.result is None:
+            return
+        from mwnav.viz.plots import plot_world
+
+        self.fig.clear()
+        ax = self.fig.add_subplot()
+        plot_world(self.world, ax=ax, legend=False)
+        for k, pts in enumerate(self.result.paths):
+            ax.plot(pts[:, 0], pts[:, 1], ":", color="#e0b000", lw=2,
+                    label="reference (A* path)" if k == 0 else None)  # fmt: skip
+        for res, colour, gid in ((self.previous, "#d62020", "previous"),
+                                 (self.result, "#1f4fe0", "current")):  # fmt: skip
+            if res is not None:
+                tr = res.trajectory
+                label = f"{gid} run: CTE {res.metrics.cte_rms:.3f} m"
+                ax.plot(tr.x, tr.y, "-", color=colour, lw=2, gid=gid, label=label)
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1))
+        weights = (
+            "adaptive schedule" if self.adaptive_weights.value else f"Q, R = {self.config.weights}"
+        )
+        self.label.value = f"<b>{_features(self).label}</b>, {weights}" + _metrics_html(self.result)
+        self._render()
+
+
+def adaptive_panel(world, *, features=None, mpc: MPCConfig | None = None,
+                   max_time: float = 60.0) -> AdaptivePanel:  # fmt: skip
+    """Table I's switches and the MPC weights on one world; Run overlays a run on the previous one.
+
+    Returns
+    -------
+    AdaptivePanel
+        ``.adaptive_resolution``, ``.turn_correction``, ``.adaptive_weights`` (Checkboxes),
+        ``.q_xy``, ``.q_yaw``, ``.r_v``, ``.r_w`` (FloatSliders), ``.run()`` (also the Run
+        button), ``.result`` and ``.previous`` (MissionResults), ``.config`` (the MPCConfig).
+    """
+    from mwnav.adaptive import Features
+
+    return AdaptivePanel(world, features or Features(), mpc or MPCConfig(), max_time)
+
+
+class MissionPanel(_Panel):
+    """World seed, features, method and gamma; Run simulates and shows plot, metrics and 3-D."""
+
+    METHODS = ("exact", "best_cost", "probabilistic", "greedy")
+
+    def __init__(self, seed, method, gamma, features, max_time, world_options, animation):
+        self.max_time, self.world_options = max_time, dict(world_options)
+        self.seed = widgets.BoundedIntText(value=seed, min=0, max=10**9, description="world seed")
+        boxes = _feature_boxes(self, features)
+        self.method = widgets.Dropdown(options=self.METHODS, value=method, description="method")
+        self.gamma = _slider("gamma", gamma, 1.0, 8.0, 0.1)
+        self.show_animation = widgets.Checkbox(value=animation, description="3-D animation")
+        self.run_button = widgets.Button(description="Run", button_style="primary")
+        self.run_button.on_click(lambda _button: self.run())
+        self.animation = widgets.HTML()
+        controls = [widgets.HBox([self.seed, self.method, self.gamma]), widgets.HBox(boxes),
+                    widgets.HBox([self.show_animation, self.run_button])]  # fmt: skip
+        super().__init__(controls, figsize=(7.0, 5.2))
+        self.children = (*self.children, self.animation)
+        self.result = None
+        self.label.value = "pick a world and the settings, then press Run"
+
+    def world(self):
+        """The random paper world of the current seed."""
+        from mwnav.world import GridWorld
+
+        return GridWorld.random(int(self.seed.value), **self.world_options)
+
+    def run(self):
+        """Simulate one mission with the current settings; returns the MissionResult."""
+        from mwnav.mission import simulate
+        from mwnav.viz.html import mission_html, show_html
+        from mwnav.viz.plots import plot_mission
+
+        self.label.value = "running..."
+        self.result = r = simulate(self.world(), features=_features(self), method=self.method.value,
+                                   gamma=float(self.gamma.value), seed=int(self.seed.value),
+                                   max_time=self.max_time)  # fmt: skip
+        self.fig.clear()
+        plot_mission(r, ax=self.fig.add_subplot())
+        self.label.value = (f"<b>seed {self.seed.value}, {_features(self).label}, "
+                            f"{self.method.value}</b>" + _metrics_html(r))  # fmt: skip
+        self.animation.value = show_html(mission_html(r)).data if self.show_animation.value else ""
+        self._render()
+        return r
+
+
+def mission_panel(*, seed: int = 0, method: str = "exact", gamma: float = 2.0, features=None,
+                  max_time: float = 600.0, world_options=None,
+                  animation: bool = True) -> MissionPanel:  # fmt: skip
+    """The whole closed loop on a random paper world, on a Run button.
+
+    Parameters
+    ----------
+    seed, method, gamma, features
+        Initial values of the controls.
+    max_time : float
+        Simulated seconds before a mission is stopped.
+    world_options : dict, optional
+        Passed to ``GridWorld.random`` (``size``, ``n_waypoints``, ``n_obstacles``): small worlds
+        for quick runs and tests.
+    animation : bool
+        Initially show the meshcat animation (offline HTML in an iframe, no server).
+
+    Returns
+    -------
+    MissionPanel
+        ``.seed``, ``.method``, ``.gamma``, the three feature Checkboxes, ``.show_animation``,
+        ``.run()`` (also the Run button), ``.result`` (MissionResult), ``.animation`` (HTML).
+    """
+    from mwnav.adaptive import Features
+
+    return MissionPanel(seed, method, gamma, features or Features(), max_time,
+                        world_options or {}, animation)  # fmt: skip
