@@ -12,6 +12,8 @@ from mwnav.world import GridWorld as GridWorld
 from mwnav.world import InvalidWorld as InvalidWorld
 from mwnav.world import Task as Task
 # --- ordering (mwnav/ordering.py) ---
+from mwnav.ordering import order_waypoints as order_waypoints
+from mwnav.ordering import tour_cost as tour_cost
 # --- mapping (mwnav/mapping.py) ---
 from mwnav.mapping import KnownMap as KnownMap
 from mwnav.mapping import MapConfig as MapConfig

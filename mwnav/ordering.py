@@ -1,0 +1,548 @@
+"""Waypoint ordering: in which order to visit the waypoints (Section IV-B), and what a tour costs.
+
+Four methods, all with the start fixed first and the goal fixed last:
+
+- ``greedy`` (eq. 1): repeatedly the nearest remaining waypoint. One order built; suboptimal.
+- ``best_cost`` (eq. 2, the paper's BCP): every one of the n! orders, streamed in lexicographic
+  order (``itertools.permutations`` of prefixes, a fixed numpy table for the last 8 places), so
+  memory stays O(n) instead of the paper's list of n! orders (72.5 GB at 14 waypoints).
+- ``probabilistic`` (Algorithm 1, errata fixed): the best among ``ceil(n!/gamma)`` distinct orders
+  drawn at random. Each examined order is the image of ``0, 1, 2, ...`` under a random bijection
+  of ``[0, n!)`` (a keyed Feistel network with cycle walking, then a random rotation), decoded to
+  an order by its Lehmer code. So no order is examined twice, memory is O(n) for any gamma, and
+  every order is examined with probability exactly ``ceil(n!/gamma)/n!`` (the rotation makes the
+  marginals uniform; the Feistel keys scatter the sample). A shuffled list of n! ranks, as in the
+  paper, would need 3.8 GB at 12 waypoints.
+- ``exact`` (beyond the paper): Held-Karp dynamic programming over subsets, vectorised in numpy;
+  the same optimum as ``best_cost`` in O(2^n n^2) time instead of O(n!).
+
+Ties: costs within ``TIE_TOL * max(1, |cost|)`` are equal, and among equal orders the one that
+comes first lexicographically in the indices of ``waypoints`` (as given) wins, in every method.
+So ``probabilistic`` with ``gamma=1``, ``best_cost`` and ``exact`` return the same order.
+Costs of an order are always summed from the start to the goal, so a result's ``cost`` equals
+:func:`tour_cost` of its order exactly.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import lru_cache
+
+import numpy as np
+
+__all__ = [
+    "METHODS",
+    "TIE_TOL",
+    "OrderResult",
+    "best_cost",
+    "exact",
+    "greedy",
+    "order_waypoints",
+    "probabilistic",
+    "tour_cost",
+]
+
+Cell = tuple[int, int]
+Cost = str | Callable[[Cell, Cell], float]
+METHODS = ("greedy", "best_cost", "probabilistic", "exact")
+COSTS = ("euclidean", "manhattan")
+TIE_TOL = 1e-9
+_SUFFIX = 8  # best_cost evaluates the last 8 places as one numpy block of 8! = 40320 orders
+_BLOCK = 1 << 14  # probabilistic decodes and costs this many orders per numpy block
+_ROUNDS = 4  # Feistel rounds (Luby-Rackoff: four make a pseudo-random permutation)
+_MAX_PROBABILISTIC = 20  # 20! < 2^63: ranks fit int64
+_MAX_EXACT = 22  # the table has n * 2^n float64 entries: 0.74 GB at 22
+
+
+@dataclass(frozen=True)
+class OrderResult:
+    """An order (waypoints in visiting order, then the goal), its cost and the work it took.
+
+    ``examined`` counts complete orders costed (greedy 1, best_cost n!, probabilistic
+    ``ceil(n!/gamma)``); for ``exact`` it counts the dynamic programme's states, ``n * 2^(n-1)``.
+    """
+
+    order: list[Cell]
+    cost: float
+    examined: int
+
+
+def _as_cell(value: object, name: str) -> Cell:
+    ok = isinstance(value, tuple | list | np.ndarray) and len(value) == 2
+    if ok and all(isinstance(v, int | np.integer) and not isinstance(v, bool) for v in value):
+        return (int(value[0]), int(value[1]))
+    raise ValueError(f"{name} {value!r} is not a cell: give a pair of ints (i, j)")
+
+
+def _cost_matrix(nodes: list[Cell], cost: Cost) -> np.ndarray:
+    """``C[a, b]`` = cost from node a to node b (node 0 the start, the last the goal)."""
+    if isinstance(cost, str):
+        pts = np.array(nodes, dtype=np.float64).reshape(-1, 2)
+        d = pts[:, None, :] - pts[None, :, :]
+        if cost == "euclidean":
+            return np.hypot(d[..., 0], d[..., 1])
+        if cost == "manhattan":
+            return np.abs(d[..., 0]) + np.abs(d[..., 1])
+        raise ValueError(f"unknown cost {cost!r}: choose 'euclidean', 'manhattan' or a callable")
+    if not callable(cost):
+        raise ValueError(f"cost must be 'euclidean', 'manhattan' or a callable, got {cost!r}")
+    m = len(nodes)
+    matrix = np.full((m, m), np.inf)
+    for a in range(m - 1):  # never into the start nor out of the goal: O(n^2) calls
+        for b in range(1, m):
+            if a != b:
+                value = float(cost(nodes[a], nodes[b]))
+                if math.isnan(value):
+                    raise ValueError(
+                        f"cost({nodes[a]}, {nodes[b]}) returned nan: return inf for no path"
+                    )
+                matrix[a, b] = value
+    return matrix
+
+
+def _problem(start: Cell, waypoints: Iterable[Cell], goal: Cell, cost: Cost):
+    if isinstance(waypoints, str | bytes) or not isinstance(waypoints, Iterable):
+        raise ValueError(f"waypoints must be a sequence of cells, got {waypoints!r}")
+    wps = [_as_cell(w, f"waypoints[{k}]") for k, w in enumerate(waypoints)]
+    nodes = [_as_cell(start, "start"), *wps, _as_cell(goal, "goal")]
+    return nodes, _cost_matrix(nodes, cost)
+
+
+def _path_cost(matrix: np.ndarray, seq: list[int]) -> float:
+    total = 0.0  # summed start to goal, the same way every method sums
+    for a, b in itertools.pairwise(seq):
+        total += float(matrix[a, b])
+    return total
+
+
+def _tol(best: float) -> float:
+    return TIE_TOL * max(1.0, abs(best))
+
+
+def _improves(cost: float, best: float) -> bool:
+    return cost < best if math.isinf(best) else cost < best - _tol(best)
+
+
+def _ties(cost: float, best: float) -> bool:
+    return cost == best if math.isinf(best) else abs(cost - best) <= _tol(best)
+
+
+def _first_within(values: np.ndarray, best: float) -> int:
+    """Index of the first value tied with ``best`` (the lexicographically first among ties)."""
+    near = values == best if math.isinf(best) else values <= best + _tol(best)
+    return int(np.argmax(near))
+
+
+def _single(nodes: list[Cell], matrix: np.ndarray) -> OrderResult:
+    return OrderResult([nodes[-1]], float(matrix[0, -1]), 1)
+
+
+def tour_cost(start: Cell, order: Iterable[Cell], cost: Cost = "euclidean") -> float:
+    """Cost of driving from ``start`` through ``order`` (waypoints, then the goal).
+
+    Examples
+    --------
+    >>> mwnav.tour_cost((0, 0), [(3, 4), (3, 0)])
+    9.0
+    >>> mwnav.tour_cost((0, 0), [(3, 4)], cost="manhattan")
+    7.0
+    """
+    cells = [_as_cell(start, "start")] + [_as_cell(c, f"order[{k}]") for k, c in enumerate(order)]
+    if isinstance(cost, str):
+        matrix = _cost_matrix(cells, cost)
+        return _path_cost(matrix, list(range(len(cells))))
+    total = 0.0
+    for a, b in itertools.pairwise(cells):
+        total += float(_cost_matrix([a, b], cost)[0, 1])
+    return total
+
+
+def greedy(start: Cell, waypoints: Iterable[Cell], goal: Cell, *, cost: Cost = "euclidean"):
+    """Eq. 1: from the current point, always the nearest remaining waypoint; the goal last.
+
+    Examples
+    --------
+    >>> mwnav.ordering.greedy((0, 0), [(5, 0), (1, 0), (2, 0)], (9, 0)).order
+    [(1, 0), (2, 0), (5, 0), (9, 0)]
+    """
+    nodes, matrix = _problem(start, waypoints, goal, cost)
+    left, seq, costs = list(range(1, len(nodes) - 1)), [0], matrix.tolist()
+    while left:
+        row = [costs[seq[-1]][a] for a in left]
+        nearest = min(row)
+        seq.append(left.pop(next(k for k, c in enumerate(row) if _ties(c, nearest))))
+    seq.append(len(nodes) - 1)
+    return OrderResult([nodes[i] for i in seq[1:]], _path_cost(matrix, seq), 1)
+
+
+@lru_cache(maxsize=_SUFFIX)
+def _suffix_table(size: int) -> tuple[np.ndarray, list[np.ndarray]]:
+    """All orders of ``range(size)`` in lexicographic order, and flat indices of their steps."""
+    table = np.array(list(itertools.permutations(range(size))), dtype=np.intp).reshape(-1, size)
+    steps = [table[:, k] * size + table[:, k + 1] for k in range(size - 1)]
+    for array in (table, *steps):
+        array.flags.writeable = False
+    return table, steps
+
+
+def best_cost(start: Cell, waypoints: Iterable[Cell], goal: Cell, *, cost: Cost = "euclidean"):
+    """Eq. 2, the paper's best-cost path: the cheapest of all n! orders, streamed.
+
+    Prefixes come from ``itertools.permutations`` one at a time; for each, the orders of the
+    remaining (at most 8) waypoints are costed as one numpy block. Memory O(n), time O(n!).
+
+    Examples
+    --------
+    >>> mwnav.ordering.best_cost((0, 0), [(5, 0), (1, 0), (2, 0)], (9, 0))
+    OrderResult(order=[(1, 0), (2, 0), (5, 0), (9, 0)], cost=9.0, examined=6)
+    """
+    nodes, matrix = _problem(start, waypoints, goal, cost)
+    n, goal_i = len(nodes) - 2, len(nodes) - 1
+    if n == 0:
+        return _single(nodes, matrix)
+    size = min(n, _SUFFIX)
+    table, steps = _suffix_table(size)
+    acc, tmp = np.empty(len(table)), np.empty(len(table))
+    best, best_seq, everyone = math.inf, None, set(range(1, n + 1))
+    for prefix in itertools.permutations(range(1, n + 1), n - size):
+        head, last = 0.0, 0
+        for a in prefix:
+            head += float(matrix[last, a])
+            last = a
+        rest = np.array(sorted(everyone.difference(prefix)))
+        sub = matrix[np.ix_(rest, rest)].ravel()
+        np.take(matrix[last, rest], table[:, 0], out=acc, mode="clip")
+        acc += head
+        for step in steps:
+            np.take(sub, step, out=tmp, mode="clip")
+            acc += tmp
+        np.take(matrix[rest, goal_i], table[:, -1], out=tmp, mode="clip")
+        acc += tmp
+        low = float(acc.min())
+        if best_seq is None or _improves(low, best):  # later prefixes lose ties: lexicographic
+            k = _first_within(acc, low)
+            best, best_seq = float(acc[k]), [*prefix, *rest[table[k]].tolist()]
+    order = [nodes[i] for i in best_seq] + [nodes[goal_i]]
+    return OrderResult(order, best, math.factorial(n))
+
+
+def _check_gamma(gamma: float) -> float:
+    if isinstance(gamma, bool) or not isinstance(gamma, int | float | np.integer | np.floating):
+        raise ValueError(f"gamma must be a number >= 1, got {gamma!r}")
+    if not (math.isfinite(gamma) and gamma >= 1):
+        raise ValueError(
+            f"gamma must be a finite number >= 1 (1 examines every order, 2 half), got {gamma}"
+        )
+    return float(gamma)
+
+
+def _feistel(x: np.ndarray, keys: np.ndarray, half: int, mask: int) -> np.ndarray:
+    """A keyed bijection of ``[0, 2^(2*half))``: a balanced Feistel network on uint64.
+
+    The round function is a multiplicative hash (the top ``half`` bits of an odd-constant
+    product), cheap in numpy; four rounds make a pseudo-random permutation (Luby-Rackoff).
+    """
+    left, right = x >> half, x & mask
+    for key in keys:
+        mix = ((right ^ key) * np.uint64(0x9E3779B97F4A7C15)) >> (64 - half)
+        left, right = right, left ^ mix
+    return (left << half) | right
+
+
+def _sample_ranks(total: int, count: int, rng: np.random.Generator) -> Iterator[np.ndarray]:
+    """``count`` distinct ranks in ``[0, total)``, in blocks, from O(1) state (see module doc).
+
+    A keyed bijection of ``[0, 4^half)`` (``4^half < 4 * total``) is applied to 0, 1, 2, ...
+    and the images below ``total`` are kept, in that order: distinct because it is a bijection,
+    and all of ``[0, total)`` once every input is used (gamma = 1). A uniformly random rotation
+    modulo ``total`` then makes every rank exactly equally likely to be among the first ``count``.
+    """
+    half = (max(2, (total - 1).bit_length()) + 1) // 2
+    keys = rng.integers(0, 1 << 64, size=_ROUNDS, dtype=np.uint64)
+    offset = int(rng.integers(total))
+    start, left = 0, count
+    while left:
+        inputs = np.arange(start, min(start + _BLOCK, 1 << 2 * half), dtype=np.uint64)
+        images = _feistel(inputs, keys, half, (1 << half) - 1)
+        ranks = images[images < total][:left].astype(np.int64)
+        start, left = start + _BLOCK, left - len(ranks)
+        ranks += offset
+        ranks[ranks >= total] -= total
+        if len(ranks):
+            yield ranks
+
+
+def _unrank(ranks: np.ndarray, n: int) -> np.ndarray:
+    """Orders of ``range(n)`` with the given lexicographic ranks, shaped ``(n, len(ranks))``."""
+    perm = np.empty((n, len(ranks)), dtype=np.int16)  # int16: small rows, and k*n + l fits
+    rest = ranks
+    for place in range(n - 1, -1, -1):  # Lehmer digits, least significant (radix 1) first
+        quotient = rest // (n - place)
+        perm[place] = rest - quotient * (n - place)
+        rest = quotient
+    for place in range(n - 2, -1, -1):  # digit k = rank of the element among those left
+        perm[place + 1 :] += perm[place + 1 :] >= perm[place]
+    return perm
+
+
+def probabilistic(
+    start: Cell,
+    waypoints: Iterable[Cell],
+    goal: Cell,
+    *,
+    cost: Cost = "euclidean",
+    gamma: float = 2.0,
+    rng: np.random.Generator | int | None = None,
+):
+    """Algorithm 1 with its errata fixed: the best of a random ``1/gamma`` of all orders.
+
+    ``min_cost`` starts at +inf (the paper's 0 never picks an order), and gamma divides the
+    search space (the paper multiplies). ``ceil(n!/gamma)`` distinct orders are examined, each
+    order equally likely; ``rng`` (a Generator or an int seed) makes the draw reproducible.
+
+    Examples
+    --------
+    >>> wps = [(5, 0), (1, 0), (2, 0), (7, 1)]
+    >>> result = mwnav.ordering.probabilistic((0, 0), wps, (9, 0), gamma=4, rng=1)
+    >>> result.examined, result.cost >= mwnav.ordering.exact((0, 0), wps, (9, 0)).cost
+    (6, True)
+    """
+    gamma = _check_gamma(gamma)
+    nodes, matrix = _problem(start, waypoints, goal, cost)
+    n = len(nodes) - 2
+    if n == 0:
+        return _single(nodes, matrix)
+    if n > _MAX_PROBABILISTIC:
+        raise ValueError(f"probabilistic handles at most {_MAX_PROBABILISTIC} waypoints, got {n}")
+    total = math.factorial(n)
+    count = max(1, math.ceil(Fraction(total) / Fraction(gamma)))
+    first, inner, last = matrix[0, 1:-1], matrix[1:-1, 1:-1].ravel(), matrix[1:-1, -1]
+    best, best_rank = math.inf, None
+    for ranks in _sample_ranks(total, count, np.random.default_rng(rng)):
+        perm = _unrank(ranks, n).astype(np.intp)  # intp: numpy indexes without a cast
+        steps = perm[:-1] * n
+        steps += perm[1:]
+        acc = first.take(perm[0])
+        for k in range(n - 1):
+            acc += inner.take(steps[k])
+        acc += last.take(perm[-1])
+        low = float(acc.min())
+        near = np.flatnonzero(acc == low if math.isinf(low) else acc <= low + _tol(low))
+        k = near[np.argmin(ranks[near])]  # among ties, the lexicographically first order
+        cand, rank = float(acc[k]), int(ranks[k])
+        if best_rank is None or _improves(cand, best) or (_ties(cand, best) and rank < best_rank):
+            best, best_rank = cand, rank
+    seq = (_unrank(np.array([best_rank]), n)[:, 0] + 1).tolist()
+    return OrderResult([nodes[i] for i in seq] + [nodes[-1]], best, count)
+
+
+def exact(start: Cell, waypoints: Iterable[Cell], goal: Cell, *, cost: Cost = "euclidean"):
+    """The optimal order by Held-Karp dynamic programming over subsets (see :func:`_held_karp`).
+
+    Examples
+    --------
+    >>> mwnav.ordering.exact((0, 0), [(5, 0), (1, 0), (2, 0)], (9, 0))
+    OrderResult(order=[(1, 0), (2, 0), (5, 0), (9, 0)], cost=9.0, examined=12)
+    """
+    nodes, matrix = _problem(start, waypoints, goal, cost)
+    n = len(nodes) - 2
+    if n == 0:
+        return _single(nodes, matrix)
+    if n > _MAX_EXACT:
+        raise ValueError(
+            f"exact handles at most {_MAX_EXACT} waypoints (its table has n*2^n entries), got {n}"
+            ": use method='greedy'"
+        )
+    first, inner = matrix[0, 1:-1], matrix[1:-1, 1:-1]
+    table = _held_karp(inner, matrix[1:-1, -1])
+    remaining = (1 << n) - 1
+    opt = float((first + table.row(remaining)).min())
+    head, row, seq, costs = 0.0, first.tolist(), [], inner.tolist()
+    for _ in range(n):  # walk forward, always the first waypoint that can still be optimal
+        rest = table.row(remaining).tolist()
+        left = [a for a in range(n) if remaining >> a & 1]
+        through = {a: head + row[a] + rest[a] for a in left}
+        fit = [a for a in left if _ties(through[a], opt) or through[a] <= opt]
+        a = fit[0] if fit else min(left, key=through.__getitem__)  # fallback: float noise
+        head += row[a]
+        row, remaining = costs[a], remaining ^ (1 << a)
+        seq.append(a + 1)
+    full = [0, *seq, n + 1]
+    return OrderResult([nodes[i] for i in full[1:]], _path_cost(matrix, full), n << (n - 1))
+
+
+# --- Held-Karp ---------------------------------------------------------------------------------
+# f[S, i] = cheapest path that starts at waypoint i, visits every waypoint of the set S (i in S)
+# and ends at the goal; f[S, j] = min over i in S - {j} of W[j, i] + f[S - {j}, i]. Computed
+# backwards from the goal so that the optimal order can be read forwards from the start and the
+# lexicographically first of tied orders picked, as in best_cost.
+# Layout: the low `t` bits of S index a contiguous row of 2^t entries, the high bits a block;
+# blocks are stored by popcount so each layer of blocks is a contiguous slice. High transitions
+# (j a high bit) copy whole rows from the previous layer; low transitions gather inside a row.
+# Both stay in numpy calls over thousands of entries, so Python overhead is small.
+_LOW_BITS = 12  # rows of 2^12 entries: long for numpy, short enough for the cache
+_SMALL = 12  # up to 12 waypoints the whole table is one row, done layer by layer in one gather
+_CHUNK = 1 << 16  # entries per temporary array
+
+
+def _popcount(x: np.ndarray) -> np.ndarray:
+    count = np.zeros(x.shape, dtype=np.int64)
+    x = x.copy()
+    while x.any():
+        count += x & 1
+        x >>= 1
+    return count
+
+
+@lru_cache(maxsize=4)
+def _low_layers(t: int) -> list[tuple[np.ndarray, ...]]:
+    """For each popcount s: targets (j, L) with j in L, prev L-j, and its members (s-1, P)."""
+    masks = np.arange(1 << t, dtype=np.int64)
+    bits = (masks[:, None] >> np.arange(t)) & 1
+    count = _popcount(masks)
+    layers = []
+    for s in range(t + 1):
+        rows, j = np.nonzero(bits[masks[count == s]])
+        target = masks[count == s][rows]
+        prev = target ^ (1 << j)
+        members = np.nonzero(bits[prev])[1].reshape(len(prev), -1).T if s > 1 else None
+        flat = None if members is None else members * (1 << t) + prev  # into a (t, 2^t) row
+        cost = None if members is None else j * t + members  # into the (t, t) costs
+        layers.append((j, target, prev, members, flat, cost, j * (1 << t) + target))
+    return layers
+
+
+@lru_cache(maxsize=4)
+def _high_layers(hb: int):
+    """Block order by popcount, and per layer and high bit q: target and source positions."""
+    masks = np.arange(1 << hb, dtype=np.int64)
+    count = _popcount(masks)
+    order = np.argsort(count, kind="stable")
+    pos = np.empty_like(order)
+    pos[order] = np.arange(len(order))
+    bounds = np.concatenate([[0], np.cumsum(np.bincount(count, minlength=hb + 1))])
+    groups = []
+    for s in range(hb + 1):
+        layer = order[bounds[s] : bounds[s + 1]]
+        groups.append(
+            [
+                (q, pos[m], pos[m ^ (1 << q)], m ^ (1 << q))
+                for q in range(hb)
+                for m in [layer[(layer >> q) & 1 == 1]]
+            ]
+        )
+    return pos, order, bounds, groups
+
+
+@dataclass(frozen=True)
+class _Table:
+    f: np.ndarray  # (blocks, n, 2^t)
+    pos: np.ndarray
+    t: int
+
+    def row(self, mask: int) -> np.ndarray:
+        """``f[mask, i]`` for every waypoint i (inf where i is not in mask)."""
+        return self.f[self.pos[mask >> self.t], :, mask & ((1 << self.t) - 1)]
+
+
+def _held_karp(inner: np.ndarray, to_goal: np.ndarray) -> _Table:
+    n = len(to_goal)
+    t = n if n <= _SMALL else min(n, _LOW_BITS)
+    hb, nl = n - t, 1 << t
+    pos, order, bounds, groups = _high_layers(hb)
+    low = _low_layers(t)
+    f = np.full((1 << hb, n, nl), np.inf)
+    f[pos[0], np.arange(t), 1 << np.arange(t)] = to_goal[:t]
+    rows, blocks = f.reshape(-1, nl), f.reshape(len(f), -1)
+    inner_low = np.ascontiguousarray(inner[:t, :t]).ravel()
+    for sh in range(hb + 1):
+        for q, target, source, source_mask in groups[sh] if sh else ():
+            h, w, step = t + q, inner[t + q], max(1, _CHUNK // nl)
+            for a in range(0, len(target), step):
+                src, held = (
+                    source[a : a + step] * n,
+                    np.bitwise_or.reduce(source_mask[a : a + step]),
+                )
+                used = [*range(t), *(t + k for k in range(hb) if held >> k & 1)]
+                if not used:  # empty sources: the entries stay inf (or the base case below)
+                    continue
+                best = np.take(rows, src + used[0], axis=0, mode="clip") + w[used[0]]
+                for i in used[1:]:  # high waypoints absent from every source row are skipped
+                    part = np.take(rows, src + i, axis=0, mode="clip")
+                    part += w[i]
+                    np.minimum(best, part, out=best)
+                rows[target[a : a + step] * n + h] = best
+        if sh == 1:  # single high waypoints: the path goes straight on to the goal
+            f[pos[1 << np.arange(hb)], t + np.arange(hb), 0] = to_goal[t:]
+        lo, hi = bounds[sh], bounds[sh + 1]
+        high = [t + k for k in range(hb) if np.any(order[lo:hi] >> k & 1)]
+        for s in range(1 if sh else 2, t + 1):
+            j, target, prev, members, flat, cost, target_flat = low[s]
+            if hi - lo == 1 and not high:  # one block, low members only: one gather per layer
+                vals = np.take(blocks[lo], flat, mode="clip")
+                vals += np.take(inner_low, cost, mode="clip")
+                blocks[lo, target_flat] = vals.min(axis=0)
+                continue
+            sources = [(flat[k], inner_low[cost[k]]) for k in range(s - 1)]
+            sources += [(i * nl + prev, inner[j, i]) for i in high]
+            step = max(1, _CHUNK // len(prev))
+            for a in range(lo, hi, step):
+                view = blocks[a : min(hi, a + step)]
+                best = np.take(view, sources[0][0], axis=1, mode="clip") + sources[0][1]
+                for index, w in sources[1:]:
+                    part = np.take(view, index, axis=1, mode="clip")
+                    part += w
+                    np.minimum(best, part, out=best)
+                view[:, target_flat] = best
+    return _Table(f, pos, t)
+
+
+def order_waypoints(
+    start: Cell,
+    waypoints: Iterable[Cell],
+    goal: Cell,
+    *,
+    method: str = "exact",
+    cost: Cost = "euclidean",
+    gamma: float = 2.0,
+    rng: np.random.Generator | int | None = None,
+) -> list[Cell]:
+    """The intermediate waypoints in visiting order, then the goal (the start excluded).
+
+    Parameters
+    ----------
+    start, goal : Cell
+        Fixed first and last cells.
+    waypoints : iterable of Cell
+        Intermediate waypoints, in any order; ties go to the order first in this sequence.
+    method : {"exact", "best_cost", "probabilistic", "greedy"}
+    cost : "euclidean", "manhattan" or callable ``cost(a, b) -> float`` (inf: no path)
+    gamma : float
+        Search-space divisor of ``probabilistic`` (>= 1; checked for every method).
+    rng : numpy Generator, int seed or None
+        Randomness of ``probabilistic``.
+
+    Examples
+    --------
+    >>> mwnav.order_waypoints((0, 0), [(2, 2), (1, 1)], (3, 3))
+    [(1, 1), (2, 2), (3, 3)]
+    >>> mwnav.order_waypoints((0, 0), [], (3, 3), method="greedy")
+    [(3, 3)]
+    """
+    _check_gamma(gamma)
+    if method == "greedy":
+        result = greedy(start, waypoints, goal, cost=cost)
+    elif method == "best_cost":
+        result = best_cost(start, waypoints, goal, cost=cost)
+    elif method == "probabilistic":
+        result = probabilistic(start, waypoints, goal, cost=cost, gamma=gamma, rng=rng)
+    elif method == "exact":
+        result = exact(start, waypoints, goal, cost=cost)
+    else:
+        known = ", ".join(repr(m) for m in METHODS)
+        raise ValueError(f"unknown method {method!r}: choose one of {known}")
+    return result.order
