@@ -143,3 +143,53 @@ def test_ordering_panel_follows_gamma_and_n():
     # gamma = 1 always finds the optimum, the one exact computed
     for start, waypoints, goal, best in panel.instances(7):
         assert best == mwnav.ordering.best_cost(start, waypoints, goal).cost
+
+
+# --- 05 and 06: closed-loop panels (short missions on tiny worlds) ------------------------------
+def _corridor(size: int = 4) -> mwnav.GridWorld:
+    free = {(i, 0) for i in range(size)} | {(size - 1, j) for j in range(size)}
+    every = {(i, j) for i in range(size) for j in range(size)}
+    return mwnav.GridWorld(size, (0, 0), (size - 1, size - 1), [], every - free)
+
+
+@pytest.mark.slow
+def test_adaptive_panel_runs_what_its_controls_say():
+    world = _corridor()
+    panel = W.adaptive_panel(world, features=mwnav.Features(False, False, False), max_time=20.0)
+    assert panel.result is None and "press Run" in panel.label.value
+    panel.q_xy.value, panel.q_yaw.value, panel.r_v.value, panel.r_w.value = 20.0, 2.0, 0.5, 0.2
+    assert panel.config.Q == (20.0, 20.0, 2.0) and panel.config.R == (0.5, 0.2)
+    first = panel.run()
+    assert panel.result is first and panel.previous is None
+    assert "<b>none</b>, Q, R = (20.0, 20.0, 2.0, 0.5, 0.2)" in panel.label.value
+    panel.turn_correction.value = panel.adaptive_weights.value = True
+    second = panel.run()
+    assert panel.previous is first and panel.result is second
+    assert panel.runs[-1][1] == mwnav.Features(False, True, True)
+    assert "<b>TC+AW</b>, adaptive weight schedule" in panel.label.value
+    assert f"{second.metrics.cte_rms:.3f} m" in panel.label.value
+    lines = {line.get_gid(): line for line in panel.fig.axes[0].lines if line.get_gid()}
+    np.testing.assert_allclose(lines["current"].get_xdata(), second.trajectory.x)
+    np.testing.assert_allclose(lines["previous"].get_xdata(), first.trajectory.x)
+    assert second.metrics.reached == [world.goal]
+    _png(panel)
+
+
+@pytest.mark.slow
+def test_mission_panel_runs_on_its_button():
+    options = {"size": 4, "n_waypoints": 1, "n_obstacles": (1, 2)}
+    panel = W.mission_panel(seed=3, world_options=options, max_time=40.0, animation=False)
+    assert panel.result is None and panel.world() == mwnav.GridWorld.random(3, **options)
+    panel.method.value, panel.gamma.value = "probabilistic", 1.0
+    panel.adaptive_resolution.value = False
+    panel.run_button.click()  # what the button does: run the mission
+    r = panel.result
+    assert r is not None and r.world == panel.world()
+    assert r.metrics.reached[-1] == r.world.goal and r.metrics.success
+    assert "seed 3, TC+AW, probabilistic" in panel.label.value and panel.animation.value == ""
+    panel.show_animation.value = True
+    panel.seed.value = 4
+    r = panel.run()
+    assert r.world == mwnav.GridWorld.random(4, **options)
+    assert "srcdoc=" in panel.animation.value and "seed 4" in panel.label.value
+    _png(panel)

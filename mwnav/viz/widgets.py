@@ -631,7 +631,8 @@ class AdaptivePanel(_Panel):
         controls = [widgets.HBox(boxes), widgets.HBox([self.q_xy, self.q_yaw]),
                     widgets.HBox([self.r_v, self.r_w]), self.run_button]  # fmt: skip
         super().__init__(controls, figsize=(6.4, 5.2))
-        self.result = self.previous = None
+        #: (MissionResult, Features, MPCConfig) of the previous and the current run
+        self.runs: list[tuple] = []
         self.label.value = "set the switches and weights, then press Run"
 
     @property
@@ -641,18 +642,28 @@ class AdaptivePanel(_Panel):
                                                     self.q_yaw.value),
                             "R": (self.r_v.value, self.r_w.value)})  # fmt: skip
 
+    @property
+    def result(self):
+        """The MissionResult of the last run (None before the first)."""
+        return self.runs[-1][0] if self.runs else None
+
+    @property
+    def previous(self):
+        """The MissionResult of the run before it (None until there are two)."""
+        return self.runs[-2][0] if len(self.runs) > 1 else None
+
     def run(self):
         """Drive one mission with the current settings; returns the MissionResult."""
         from mwnav.mission import simulate
 
-        self.previous = self.result
-        self.result = simulate(self.world, features=_features(self), mpc=self.config,
-                               max_time=self.max_time)  # fmt: skip
+        features, config = _features(self), self.config
+        result = simulate(self.world, features=features, mpc=config, max_time=self.max_time)
+        self.runs = [*self.runs[-1:], (result, features, config)]
         self.update()
-        return self.result
+        return result
 
     def update(self) -> None:
-        if self.result is None:
+        if not self.runs:
             return
         from mwnav.viz.plots import plot_world
 
@@ -662,17 +673,17 @@ class AdaptivePanel(_Panel):
         for k, pts in enumerate(self.result.paths):
             ax.plot(pts[:, 0], pts[:, 1], ":", color="#e0b000", lw=2,
                     label="reference (A* path)" if k == 0 else None)  # fmt: skip
-        for res, colour, gid in ((self.previous, "#d62020", "previous"),
-                                 (self.result, "#1f4fe0", "current")):  # fmt: skip
-            if res is not None:
-                tr = res.trajectory
-                label = f"{gid} run: CTE {res.metrics.cte_rms:.3f} m"
-                ax.plot(tr.x, tr.y, "-", color=colour, lw=2, gid=gid, label=label)
+        styles = [("current", "#1f4fe0"), ("previous", "#d62020")][: len(self.runs)][::-1]
+        for (res, features, _), (gid, colour) in zip(self.runs, styles, strict=True):
+            label = f"{gid} run ({features.label}): CTE {res.metrics.cte_rms:.3f} m"
+            ax.plot(res.trajectory.x, res.trajectory.y, "-", color=colour, lw=2, gid=gid,
+                    label=label)  # fmt: skip
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1))
-        weights = (
-            "adaptive schedule" if self.adaptive_weights.value else f"Q, R = {self.config.weights}"
-        )
-        self.label.value = f"<b>{_features(self).label}</b>, {weights}" + _metrics_html(self.result)
+        _, features, config = self.runs[-1]
+        weights = f"Q, R = {config.weights}"
+        if features.adaptive_weights:
+            weights = "adaptive weight schedule (the Q, R sliders are unused)"
+        self.label.value = f"<b>{features.label}</b>, {weights}" + _metrics_html(self.result)
         self._render()
 
 
