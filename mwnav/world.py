@@ -363,7 +363,14 @@ def _read_text(text_or_path: str | os.PathLike[str]) -> str:
         if not is_file:
             if stripped.endswith(".json") or os.sep in stripped:
                 raise InvalidWorld(f"world file {text_or_path!r} does not exist")
-            return text_or_path  # let json report what is wrong with it
+            try:  # neither JSON-looking nor a file: JSON like `3` or a mistyped file name
+                json.loads(text_or_path)
+            except json.JSONDecodeError:
+                raise InvalidWorld(
+                    f"{text_or_path[:60]!r} is not JSON text and no world file of that name "
+                    "exists: give a path to an existing file or the world as JSON"
+                ) from None
+            return text_or_path
         path = Path(text_or_path)
     else:
         kind = type(text_or_path).__name__

@@ -109,7 +109,9 @@ def test_invalid_world_is_value_error_and_constructor_checks_too():
     [
         ('{"size": 5, ', r"malformed JSON at line 1 column \d+"),
         ("[1, 2]", r"a world must be a JSON object"),
-        ("not json at all", r"malformed JSON"),
+        ("not json at all", r"'not json at all' is not JSON text and no world file"),
+        ("world1", r"no world file of that name exists"),
+        ("3", r"a world must be a JSON object"),
     ],
 )
 def test_malformed_json(text, message):
