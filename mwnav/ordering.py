@@ -240,16 +240,18 @@ def _check_gamma(gamma: float) -> float:
     return float(gamma)
 
 
-def _feistel(x: np.ndarray, keys: np.ndarray, half: int, mask: int) -> np.ndarray:
-    """A keyed bijection of ``[0, 2^(2*half))``: a balanced Feistel network on uint64.
+def _feistel(x: np.ndarray, keys: np.ndarray, half: int) -> np.ndarray:
+    """A keyed bijection of ``[0, 4^half)``: a balanced Feistel network on unsigned ints.
 
     The round function is a multiplicative hash (the top ``half`` bits of an odd-constant
-    product), cheap in numpy; four rounds make a pseudo-random permutation (Luby-Rackoff).
+    product, wrapping in the dtype of ``x``), cheap in numpy; four rounds make a pseudo-random
+    permutation (Luby-Rackoff).
     """
-    left, right = x >> half, x & mask
+    bits = 8 * x.dtype.itemsize
+    golden = x.dtype.type(0x9E3779B97F4A7C15 >> (64 - bits))  # odd: a bijective multiplier
+    left, right = x >> half, x & ((1 << half) - 1)
     for key in keys:
-        mix = ((right ^ key) * np.uint64(0x9E3779B97F4A7C15)) >> (64 - half)
-        left, right = right, left ^ mix
+        left, right = right, left ^ (((right ^ key) * golden) >> (bits - half))
     return (left << half) | right
 
 
@@ -262,30 +264,36 @@ def _sample_ranks(total: int, count: int, rng: np.random.Generator) -> Iterator[
     modulo ``total`` then makes every rank exactly equally likely to be among the first ``count``.
     """
     half = (max(2, (total - 1).bit_length()) + 1) // 2
-    keys = rng.integers(0, 1 << 64, size=_ROUNDS, dtype=np.uint64)
-    offset = int(rng.integers(total))
+    word = np.uint32 if half <= 16 else np.uint64  # 32-bit arithmetic is twice as fast
+    keys = rng.integers(0, 1 << 64, size=_ROUNDS, dtype=np.uint64).astype(word)
+    offset = word(rng.integers(total))
     start, left = 0, count
     while left:
-        inputs = np.arange(start, min(start + _BLOCK, 1 << 2 * half), dtype=np.uint64)
-        images = _feistel(inputs, keys, half, (1 << half) - 1)
-        ranks = images[images < total][:left].astype(np.int64)
+        inputs = np.arange(start, min(start + _BLOCK, 1 << 2 * half), dtype=word)
+        images = _feistel(inputs, keys, half)
+        ranks = images[images < total][:left]
         start, left = start + _BLOCK, left - len(ranks)
-        ranks += offset
-        ranks[ranks >= total] -= total
+        ranks += offset  # < 2 * total: no overflow, since 4^half < 2^bits
+        np.subtract(ranks, word(total), out=ranks, where=ranks >= total)
         if len(ranks):
             yield ranks
 
 
 def _unrank(ranks: np.ndarray, n: int) -> np.ndarray:
     """Orders of ``range(n)`` with the given lexicographic ranks, shaped ``(n, len(ranks))``."""
-    perm = np.empty((n, len(ranks)), dtype=np.int16)  # int16: small rows, and k*n + l fits
-    rest = ranks
+    perm = np.empty((n, len(ranks)), dtype=np.int8)
+    rest = ranks.astype(np.uint32 if n <= 12 else np.uint64)  # 12! < 2^32: faster division
+    quotient, digit = np.empty_like(rest), np.empty_like(rest)
     for place in range(n - 1, -1, -1):  # Lehmer digits, least significant (radix 1) first
-        quotient = rest // (n - place)
-        perm[place] = rest - quotient * (n - place)
-        rest = quotient
+        radix = rest.dtype.type(n - place)
+        np.floor_divide(rest, radix, out=quotient)
+        np.multiply(quotient, radix, out=digit)
+        np.subtract(rest, digit, out=digit)
+        perm[place] = digit
+        rest, quotient = quotient, rest
     for place in range(n - 2, -1, -1):  # digit k = rank of the element among those left
-        perm[place + 1 :] += perm[place + 1 :] >= perm[place]
+        later = perm[place + 1 :]
+        np.add(later, np.greater_equal(later, perm[place]).view(np.int8), out=later)
     return perm
 
 
@@ -336,7 +344,7 @@ def probabilistic(
         cand, rank = float(acc[k]), int(ranks[k])
         if best_rank is None or _improves(cand, best) or (_ties(cand, best) and rank < best_rank):
             best, best_rank = cand, rank
-    seq = (_unrank(np.array([best_rank]), n)[:, 0] + 1).tolist()
+    seq = (_unrank(np.array([best_rank]), n)[:, 0].astype(int) + 1).tolist()
     return OrderResult([nodes[i] for i in seq] + [nodes[-1]], best, count)
 
 

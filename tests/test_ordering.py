@@ -310,3 +310,20 @@ def test_eleven_waypoints_stay_under_ten_megabytes():
     )
     assert out["p"].examined == math.ceil(math.factorial(11) / 200) and peak < 10e6, peak
     assert out["p"].cost >= out["bcp"].cost == pytest.approx(o.exact(start, waypoints, goal).cost)
+
+
+def test_benchmark_runs_and_prints_its_tables(capsys):
+    from mwnav.benchmarks import ordering as bench
+
+    row = bench.measure(5, instances=2, repeats=1, seed=3, max_factorial=5)
+    assert set(row.times) >= set(METHODS) and all(t > 0 for t in row.times["exact"])
+    assert max(row.gaps["exact"]) < 1e-9 and min(row.gaps["greedy"]) >= 0
+    assert all(abs(g) < 1e-9 for g in row.tsp_gap)  # fast-tsp (if installed) agrees
+    assert (
+        bench.main(
+            ["--sizes", "3", "9", "--repeats", "1", "--instances", "1", "--max-factorial", "3"]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "| 3 |" in out and "| 9 |" in out and "—" in out  # best_cost skipped at 9
