@@ -7,12 +7,13 @@ Four methods, all with the start fixed first and the goal fixed last:
   order (``itertools.permutations`` of prefixes, a fixed numpy table for the last 8 places), so
   memory stays O(n) instead of the paper's list of n! orders (72.5 GB at 14 waypoints).
 - ``probabilistic`` (Algorithm 1, errata fixed): the best among ``ceil(n!/gamma)`` distinct orders
-  drawn at random. Each examined order is the image of ``0, 1, 2, ...`` under a random bijection
-  of ``[0, n!)`` (a keyed Feistel network with cycle walking, then a random rotation), decoded to
-  an order by its Lehmer code. So no order is examined twice, memory is O(n) for any gamma, and
+  drawn at random. The examined ranks are the images of ``0, 1, 2, ...`` under a keyed Feistel
+  bijection of ``[0, 4^h)`` that fall below n!, rotated by a random offset modulo n!, and each is
+  decoded to an order by its Lehmer code. So no order is examined twice, memory is O(n) for any
+  gamma (the paper's shuffled list of n! orders is what ran out of memory), and
   every order is examined with probability exactly ``ceil(n!/gamma)/n!`` (the rotation makes the
-  marginals uniform; the Feistel keys scatter the sample). A shuffled list of n! ranks, as in the
-  paper, would need 3.8 GB at 12 waypoints.
+  marginals uniform; the Feistel keys scatter the sample). Even a shuffled array of the n! ranks
+  would need 3.8 GB at 12 waypoints.
 - ``exact`` (beyond the paper): Held-Karp dynamic programming over subsets, vectorised in numpy;
   the same optimum as ``best_cost`` in O(2^n n^2) time instead of O(n!).
 
@@ -54,7 +55,7 @@ TIE_TOL = 1e-9
 _SUFFIX = 8  # best_cost evaluates the last 8 places as one numpy block of 8! = 40320 orders
 _BLOCK = 1 << 14  # probabilistic decodes and costs this many orders per numpy block
 _ROUNDS = 4  # Feistel rounds (Luby-Rackoff: four make a pseudo-random permutation)
-_MAX_PROBABILISTIC = 20  # 20! < 2^63: ranks fit int64
+_MAX_PROBABILISTIC = 20  # 20! < 2^62: ranks plus a rotation fit uint64
 _MAX_EXACT = 22  # the table has n * 2^n float64 entries: 0.74 GB at 22
 
 
