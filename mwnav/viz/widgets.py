@@ -25,10 +25,15 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
+from mwnav import ordering
+from mwnav.adaptive import Features
+from mwnav.mission import simulate
 from mwnav.mpc import MPC, MPCConfig
 from mwnav.paths import PathConfig, build_reference_path, nearest_index, reference_window
 from mwnav.robot import step
-from mwnav.viz.plots import plot_known_map, plot_reference_path
+from mwnav.viz.html import mission_html, show_html
+from mwnav.viz.plots import plot_known_map, plot_mission, plot_reference_path, plot_world
+from mwnav.world import GridWorld
 from mwnav.yaw import fix_yaw
 
 __all__ = [
@@ -42,6 +47,7 @@ __all__ = [
     "ordering_panel",
     "path_resolution_panel",
     "shooting_panel",
+    "track",
     "yaw_dials_panel",
 ]
 
@@ -167,6 +173,19 @@ def mapping_replay_panel(world, frames: list[MappingFrame]) -> MappingReplayPane
     -------
     MappingReplayPanel
         ``.frame`` (IntSlider), ``.current`` (the frame shown), ``.label``, ``.fig``.
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import MappingFrame, mapping_replay_panel
+    >>> world = mwnav.GridWorld(3, (0, 0), (2, 2), [], [(1, 1)])
+    >>> known = mwnav.KnownMap(3, protected=[(0, 0), (2, 2)])
+    >>> frames = [MappingFrame.capture(0.0, (0.5, 0.5, 0.0), known)]
+    >>> _ = known.block([(1, 1)])
+    >>> frames.append(MappingFrame.capture(1.0, (0.5, 0.5, 0.0), known))
+    >>> panel = mapping_replay_panel(world, frames)
+    >>> panel.frame.value = 1
+    >>> panel.current.blocked
+    frozenset({(1, 1)})
     """
     return MappingReplayPanel(world, frames)
 
@@ -248,6 +267,16 @@ def yaw_dials_panel(yaw_cur: float = math.pi, yaw_ref: float = -math.pi / 2) -> 
     -------
     YawDialsPanel
         ``.yaw_cur``, ``.yaw_ref`` (FloatSliders, rad), ``.result`` (:class:`YawFix`), ``.label``.
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import yaw_dials_panel
+    >>> panel = yaw_dials_panel()  # the paper's example: at pi, asked for -pi/2
+    >>> panel.result.direction, round(panel.result.turn, 4)
+    ('counter-clockwise', 1.5708)
+    >>> panel.yaw_cur.value, panel.yaw_ref.value = 0.5, -0.5
+    >>> panel.result.direction
+    'clockwise'
     """
     return YawDialsPanel(yaw_cur, yaw_ref)
 
@@ -293,6 +322,14 @@ def path_resolution_panel(cells, *, cell_size: float = 1.0) -> PathResolutionPan
     PathResolutionPanel
         ``.adaptive`` (Checkbox), ``.resolution``, ``.turn_resolution``,
         ``.straight_resolution`` (IntSliders), ``.path`` (the ReferencePath drawn), ``.label``.
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import path_resolution_panel
+    >>> panel = path_resolution_panel([(0, 0), (1, 0), (2, 0)])
+    >>> panel.adaptive.value, panel.resolution.value = False, 3
+    >>> len(panel.path)  # 2 segments of 3 + 1 points, and the last cell
+    9
     """
     return PathResolutionPanel(cells, cell_size)
 
@@ -352,6 +389,16 @@ def corrective_turn_panel(cells, *, cell_size: float = 1.0, horizon: int = 20):
     CorrectiveTurnPanel
         ``.distance`` (FloatSlider, m along the path), ``.turn_correction`` (Checkbox),
         ``.threshold`` (FloatSlider, m), ``.window`` ((horizon, 3) array given to the MPC).
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import corrective_turn_panel
+    >>> panel = corrective_turn_panel([(0, 0), (1, 0), (2, 0), (2, 1)], horizon=16)
+    >>> panel.window[-1, :2].tolist()  # far from the corner: the window ends there
+    [2.5, 0.5]
+    >>> panel.turn_correction.value = False
+    >>> bool(panel.window[-1, 1] > 0.5)
+    True
     """
     return CorrectiveTurnPanel(cells, cell_size, horizon)
 
@@ -466,6 +513,15 @@ def shooting_panel(path, *, pose=None, config: MPCConfig | None = None, ticks: i
     -------
     ShootingPanel
         ``.horizon`` (IntSlider), ``.stats`` (``{"single": ShootingStats, "multiple": ...}``).
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import shooting_panel
+    >>> path = mwnav.build_reference_path([(0, 0), (1, 0), (2, 0)])
+    >>> config = mwnav.MPCConfig(horizon=5)
+    >>> panel = shooting_panel(path, ticks=2, horizons=(5, 10, 5), config=config)
+    >>> panel.stats["multiple"].prediction.shape
+    (6, 3)
     """
     if pose is None:
         pose = (*path.points[0], float(path.yaw[0]))
@@ -505,8 +561,6 @@ class OrderingPanel(_Panel):
 
     def instances(self, n: int) -> list:
         """``(start, waypoints, goal, optimum)`` of the panel's worlds with ``n`` tour points."""
-        from mwnav import ordering
-        from mwnav.world import GridWorld
 
         if n not in self._instances:
             rows = []
@@ -519,7 +573,6 @@ class OrderingPanel(_Panel):
 
     def evaluate(self, n: int, gamma: float) -> OrderingPoint:
         """Run the probabilistic method ``repeats`` times on each world (cached per n, gamma)."""
-        from mwnav import ordering
 
         key = (n, round(float(gamma), 6))
         if key not in self._points:
@@ -576,6 +629,14 @@ def ordering_panel(*, n: int = 8, gamma: float = 2.0, n_range=(4, 9), worlds: in
     OrderingPanel
         ``.gamma`` (FloatSlider), ``.n_waypoints`` (IntSlider), ``.point`` (:class:`OrderingPoint`
         at the current values), ``.evaluate(n, gamma)``.
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import ordering_panel
+    >>> panel = ordering_panel(n=5, worlds=1, repeats=1, gammas=(1.0, 3.0))
+    >>> panel.gamma.value = 3.0
+    >>> panel.point.computation  # ceil(3! / 3) of the 3! orders
+    0.3333...
     """
     return OrderingPanel(n, gamma, n_range, worlds, repeats, gammas, seed)
 
@@ -597,8 +658,6 @@ def _metrics_html(result) -> str:
 
 
 def _features(panel):
-    from mwnav.adaptive import Features
-
     return Features(adaptive_resolution=panel.adaptive_resolution.value,
                     turn_correction=panel.turn_correction.value,
                     adaptive_weights=panel.adaptive_weights.value)  # fmt: skip
@@ -654,7 +713,6 @@ class AdaptivePanel(_Panel):
 
     def run(self):
         """Drive one mission with the current settings; returns the MissionResult."""
-        from mwnav.mission import simulate
 
         features, config = _features(self), self.config
         result = simulate(self.world, features=features, mpc=config, max_time=self.max_time)
@@ -665,7 +723,6 @@ class AdaptivePanel(_Panel):
     def update(self) -> None:
         if not self.runs:
             return
-        from mwnav.viz.plots import plot_world
 
         self.fig.clear()
         ax = self.fig.add_subplot()
@@ -697,8 +754,15 @@ def adaptive_panel(world, *, features=None, mpc: MPCConfig | None = None,
         ``.adaptive_resolution``, ``.turn_correction``, ``.adaptive_weights`` (Checkboxes),
         ``.q_xy``, ``.q_yaw``, ``.r_v``, ``.r_w`` (FloatSliders), ``.run()`` (also the Run
         button), ``.result`` and ``.previous`` (MissionResults), ``.config`` (the MPCConfig).
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import adaptive_panel
+    >>> panel = adaptive_panel(mwnav.GridWorld(3, (0, 0), (2, 2), [], [(1, 1)]))
+    >>> panel.q_yaw.value = 2.5
+    >>> panel.config.Q[2], panel.result is None  # nothing runs until Run is pressed
+    (2.5, True)
     """
-    from mwnav.adaptive import Features
 
     return AdaptivePanel(world, features or Features(), mpc or MPCConfig(), max_time)
 
@@ -727,15 +791,11 @@ class MissionPanel(_Panel):
 
     def world(self):
         """The random paper world of the current seed."""
-        from mwnav.world import GridWorld
 
         return GridWorld.random(int(self.seed.value), **self.world_options)
 
     def run(self):
         """Simulate one mission with the current settings; returns the MissionResult."""
-        from mwnav.mission import simulate
-        from mwnav.viz.html import mission_html, show_html
-        from mwnav.viz.plots import plot_mission
 
         self.label.value = "running..."
         self.result = r = simulate(self.world(), features=_features(self), method=self.method.value,
@@ -772,8 +832,15 @@ def mission_panel(*, seed: int = 0, method: str = "exact", gamma: float = 2.0, f
     MissionPanel
         ``.seed``, ``.method``, ``.gamma``, the three feature Checkboxes, ``.show_animation``,
         ``.run()`` (also the Run button), ``.result`` (MissionResult), ``.animation`` (HTML).
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import mission_panel
+    >>> small = {"size": 5, "n_waypoints": 2, "n_obstacles": (3, 5)}
+    >>> panel = mission_panel(seed=7, world_options=small)
+    >>> panel.world() == mwnav.GridWorld.random(7, **small), panel.result is None
+    (True, True)
     """
-    from mwnav.adaptive import Features
 
     return MissionPanel(seed, method, gamma, features or Features(), max_time,
                         world_options or {}, animation)  # fmt: skip
