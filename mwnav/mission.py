@@ -151,6 +151,7 @@ def simulate(
     max_time: float = 600.0,
     config: MissionConfig | None = None,
     progress: Callable[[float, int, int], None] | None = None,
+    controller=None,
 ) -> MissionResult:
     """Drive the robot through ``world``, which it does not know, and measure how it went.
 
@@ -160,8 +161,9 @@ def simulate(
         The ground truth, seen only by the simulator.
     features : Features, optional
         Table I's switches (all on by default).
-    method, gamma : str, float
-        Next-waypoint method and the probabilistic method's gamma.
+    method, gamma : str or callable, float
+        Next-waypoint method (or your own strategy, see :class:`~mwnav.navigator.Navigator`) and
+        the probabilistic method's gamma.
     mpc : MPCConfig, optional
         Controller settings.
     seed : int
@@ -172,6 +174,9 @@ def simulate(
         Control period, navigator, simulator and robot settings.
     progress : callable, optional
         Called as ``progress(t, reached, total)`` after every tick (the CLI's progress bar).
+    controller : object, optional
+        Replaces the MPC (see :class:`~mwnav.navigator.Navigator`); ``mpc`` then only sets the
+        control period when ``config.control_period`` is None.
 
     Returns
     -------
@@ -187,7 +192,7 @@ def simulate(
     sim = Simulator(world, robot=config.robot, config=config.sim, seed=seed)
     nav = Navigator(
         world.task(), features=features, method=method, gamma=gamma, mpc=mpc,
-        config=config.navigator, robot=config.robot, seed=seed,
+        config=config.navigator, robot=config.robot, seed=seed, controller=controller,
     )  # fmt: skip
     total = len(world.waypoints) + 1
     rows, references, cte = [], [], []
