@@ -323,7 +323,7 @@ class Navigator:
             self.path,
             pose,
             horizon,
-            start_index=self.progress,
+            start_index=self._first_point_ahead(pose),
             turn_correction=self.features.turn_correction,
             threshold=self.config.path.turn_threshold,
         )
@@ -343,6 +343,18 @@ class Navigator:
             return 0.0, 0.0
         self._log(EventKind.SOLVER_FALLBACK, None, f"{solution.status}: shifted previous plan")
         return float(solution.u[0, 0]), float(solution.u[0, 1])
+
+    def _first_point_ahead(self, pose: np.ndarray) -> int:
+        """The nearest path point, or the one after it once the robot has passed it.
+
+        The window's first point is the reference for the *next* predicted state; a point behind
+        the robot would ask the MPC to back up, and the nearest point flipping between just
+        behind and just ahead makes the speed oscillate from tick to tick.
+        """
+        points, k = self.path.points, self.progress
+        if k + 1 < len(points) and np.dot(points[k + 1] - points[k], pose[:2] - points[k]) > 0:
+            return k + 1
+        return k
 
     def _is_stuck(self, pose: np.ndarray) -> bool:
         distance = math.dist(pose[:2], self.task.center(self.target))
