@@ -5,19 +5,17 @@ CasADi's ``direct_single_shooting.py`` and ``direct_multiple_shooting.py``: the 
 (:func:`mwnav.robot.step`), and only the lines under ``if multiple:`` differ.
 
 - single shooting (eq. 6-7): the controls are the only unknowns; the states are nested functions
-  of them, so the NLP grows more nonlinear with the horizon and can only be warm-started with the
-  controls;
-- multiple shooting (eq. 8-9): states are unknowns too and gap-closing constraints tie them to the
-  model, so the warm start shifts both and the Jacobians stay sparse and banded.
+  of them (more nonlinear as N grows), and only the controls can be warm-started;
+- multiple shooting (eq. 8-9): states are unknowns too, tied to the model by gap-closing
+  constraints; the warm start shifts both, and the Jacobians stay sparse and banded.
 
 The initial state, the N reference states and controls, and the five weights are parameters
 ``P = [x0 (3), x_ref (N*3), u_ref (N*2), weights (5)]``: the NLP is built once, and weights change
 online without a rebuild (Section IV-E1). ``MPC.builds`` counts NLP builds.
 
-Solvers: ``"ipopt"`` (the paper's), ``"fatrop"`` (structure-exploiting interior point; its OCP
-structure is detected from the stage-wise layout of variables and constraints) and ``"rti"`` (a
-real-time iteration, :mod:`mwnav.rti`). ``solver_options={"jit": True}`` compiles the NLP's
-functions to C once and caches the library by the hash of its source (``~/.cache/mwnav/jit``).
+Solvers: ``"ipopt"`` (the paper's), ``"fatrop"`` (an interior point method on the OCP structure,
+detected from the stage-wise order of variables and constraints) and ``"rti"`` (:mod:`mwnav.rti`).
+``solver_options={"jit": True}`` compiles the NLP to C once, cached (``~/.cache/mwnav/jit``).
 """
 
 from __future__ import annotations
@@ -36,26 +34,30 @@ from mwnav.rti import RTI_DEFAULTS, RealTimeIteration
 
 __all__ = ["MPC", "MPCConfig", "MPCSolution"]
 
-SHOOTINGS = ("multiple", "single")
-SOLVERS = ("ipopt", "fatrop", "rti")
+SHOOTINGS, SOLVERS = ("multiple", "single"), ("ipopt", "fatrop", "rti")
 NX, NU, NW = 3, 2, 5
+# Quiet, and capped at 100 iterations: a tick never waits for a runaway solve. (fatrop's mu_init
+# 1e-4 saves 1 iteration in 5 warm but stalls it on active bounds: left at its default.)
+_FATROP = {"print_time": False, "structure_detection": "auto"}  # OCP structure from the layout
 _DEFAULTS: dict[str, dict[str, Any]] = {
-    "ipopt": {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes"}},
-    "fatrop": {"print_time": False, "structure_detection": "auto", "fatrop": {"print_level": 0}},
+    "ipopt": {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 100}},
+    "fatrop": {**_FATROP, "fatrop": {"print_level": 0, "max_iter": 100}},
     "rti": RTI_DEFAULTS,
 }
-_JIT_KEYS = {"jit": False, "jit_cache": None, "jit_flags": ("-O1",)}  # handled here, not by CasADi
+_JIT_KEYS = {"jit": False, "jit_cache": None, "jit_flags": ("-O1",)}  # mwnav's, not CasADi's
 
 
-def _pair(value: Any, name: str, *, ordered: bool) -> tuple[float, ...]:
+def _numbers(value: Any, name: str, size: int) -> tuple[float, ...]:
     try:
         out = tuple(float(v) for v in value)
     except (TypeError, ValueError):
         raise ValueError(f"MPCConfig.{name} must be a sequence of numbers, got {value!r}") from None
     if not all(np.isfinite(out)):
         raise ValueError(f"MPCConfig.{name} must be finite, got {value!r}")
-    if ordered and (len(out) != 2 or out[0] >= out[1]):
+    if name.endswith("bounds") and (len(out) != 2 or out[0] >= out[1]):
         raise ValueError(f"MPCConfig.{name} must be (lo, hi) with lo < hi, got {value!r}")
+    if not name.endswith("bounds") and (len(out) != size or min(out) < 0):
+        raise ValueError(f"MPCConfig.{name} must be {size} non-negative numbers, got {value!r}")
     return out
 
 
@@ -78,7 +80,8 @@ class MPCConfig:
     v_bounds, w_bounds : tuple
         ``(lo, hi)`` of the linear (m/s) and angular (rad/s) speed; clipped to the robot's limits.
     solver : {"ipopt", "fatrop", "rti"}
-        NLP solver; fatrop and rti need multiple shooting.
+        NLP solver; fatrop and rti need multiple shooting. fatrop 1.1.8 stalls (max_iter) when a
+        speed bound and a wheel limit are active at once; ``wheel_limits=False`` avoids that.
     solver_options : dict
         Merged over mwnav's defaults for the solver (quiet output); nested dicts or dotted keys
         (``{"ipopt.max_iter": 5}``). ``"jit": True`` compiles the NLP (ipopt, fatrop).
@@ -117,24 +120,12 @@ class MPCConfig:
             raise ValueError(f"MPCConfig.horizon must be >= 1, got {self.horizon}")
         if not (isinstance(self.dt, int | float) and np.isfinite(self.dt) and self.dt > 0):
             raise ValueError(f"MPCConfig.dt must be a positive finite number, got {self.dt!r}")
-        for name, allowed in (
-            ("shooting", SHOOTINGS),
-            ("integrator", INTEGRATORS),
-            ("solver", SOLVERS),
-        ):
-            if getattr(self, name) not in allowed:
-                value = getattr(self, name)
+        choices = {"shooting": SHOOTINGS, "integrator": INTEGRATORS, "solver": SOLVERS}
+        for name, allowed in choices.items():
+            if (value := getattr(self, name)) not in allowed:
                 raise ValueError(f"MPCConfig.{name} must be one of {allowed}, got {value!r}")
-        for name, size in (("Q", 3), ("R", 2)):
-            value = _pair(getattr(self, name), name, ordered=False)
-            if len(value) != size or min(value) < 0:
-                raise ValueError(
-                    f"MPCConfig.{name} must be {size} non-negative numbers, "
-                    f"got {getattr(self, name)!r}"
-                )
-            object.__setattr__(self, name, value)
-        for name in ("v_bounds", "w_bounds"):
-            object.__setattr__(self, name, _pair(getattr(self, name), name, ordered=True))
+        for name, size in (("Q", 3), ("R", 2), ("v_bounds", 2), ("w_bounds", 2)):
+            object.__setattr__(self, name, _numbers(getattr(self, name), name, size))
         if self.solver in ("fatrop", "rti") and self.shooting != "multiple":
             raise ValueError(
                 f"MPCConfig.solver={self.solver!r} exploits the stage structure of multiple "
@@ -148,6 +139,9 @@ class MPCConfig:
         for name in ("warm_start", "wheel_limits"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"MPCConfig.{name} must be a bool, got {getattr(self, name)!r}")
+
+    def __hash__(self) -> int:  # solver_options is a dict: hash its repr, so configs can be keys
+        return hash(repr(self))
 
     @property
     def weights(self) -> tuple[float, float, float, float, float]:
@@ -164,7 +158,7 @@ class MPCSolution:
     """One solve: the plan and how it was found.
 
     ``u`` (N, 2) controls ``(v, w)``; ``x`` (N+1, 3) predicted states from the initial state;
-    ``success``; the solver's ``status``; ``iterations``; ``solve_time`` (s, wall clock).
+    ``success``; the solver's ``status``; ``iterations``; ``solve_time`` (s, the solver's call).
     When ``success`` is False the plan is the previous one shifted by one step with a stop
     appended (all zeros when there was none): a safe command, never an exception.
     """
@@ -195,8 +189,7 @@ class MPC:
     --------
     Track a straight reference at 0.5 m/s:
 
-    >>> mpc = mwnav.MPC(mwnav.MPCConfig(horizon=10))
-    >>> N = mpc.horizon
+    >>> mpc, N = mwnav.MPC(mwnav.MPCConfig(horizon=10)), 10
     >>> x_ref = np.column_stack([0.075 * np.arange(1, N + 1), np.zeros(N), np.zeros(N)])
     >>> sol = mpc.solve(np.zeros(3), x_ref, np.tile([0.5, 0.0], (N, 1)))
     >>> sol.success, sol.u.shape, sol.x.shape
@@ -211,8 +204,7 @@ class MPC:
         self.config = MPCConfig() if config is None else config
         self.robot = DiffDrive() if robot is None else robot
         self.horizon = self.config.horizon
-        lo_v, hi_v = self.config.v_bounds
-        lo_w, hi_w = self.config.w_bounds
+        (lo_v, hi_v), (lo_w, hi_w) = self.config.v_bounds, self.config.w_bounds
         vmax, wmax = self.robot.max_speed, self.robot.max_turn_rate
         self.v_bounds = (max(lo_v, -vmax), min(hi_v, vmax))
         self.w_bounds = (max(lo_w, -wmax), min(hi_w, wmax))
@@ -292,55 +284,54 @@ class MPC:
             self._solver = Buffered(self._solver)
             for name, value in (("lbx", lbw), ("ubx", ubw), ("lbg", lbg), ("ubg", ubg)):
                 self._solver.inputs[self._solver.function.index_in(name)][:] = value
-        x0, U = ca.SX.sym("x0", NX), ca.SX.sym("U", NU, self.horizon)
-        X = [x0]
-        for k in range(self.horizon):
-            X.append(step(X[-1], U[:, k], cfg.dt, cfg.integrator))
-        self._rollout = Buffered(ca.Function("rollout", [x0, U], [ca.horzcat(*X)]))
+        xs, us = ca.SX.sym("x", NX), ca.SX.sym("u", NU)
+        F = ca.Function("F", [xs, us], [step(xs, us, cfg.dt, cfg.integrator)])
+        self._rollout = Buffered(F.mapaccum("rollout", self.horizon))  # x1..xN from x0, controls
         MPC.builds += 1
         self.n_builds += 1
         self.build_time = time.perf_counter() - start
 
-    # -- solving -----------------------------------------------------------------------------
     def reset(self) -> None:
         """Forget the previous plan: the next solve starts cold."""
         self._plan: tuple[np.ndarray, np.ndarray] | None = None
+        self._z: np.ndarray | None = None  # the decision vector of the last plan
 
-    def _check(self, x0: Any, x_ref: Any, u_ref: Any, weights: Any) -> tuple:
-        N = self.horizon
-        x0 = np.asarray(x0, dtype=float)
-        x_ref, u_ref = np.asarray(x_ref, dtype=float), np.asarray(u_ref, dtype=float)
-        if x_ref.shape in ((NX,), (1, NX)):  # point tracking: one reference for every stage
-            x_ref = np.broadcast_to(x_ref.reshape(1, NX), (N, NX))
-        if u_ref.shape in ((NU,), (1, NU)):
-            u_ref = np.broadcast_to(u_ref.reshape(1, NU), (N, NU))
-        weights = np.asarray(self.config.weights if weights is None else weights, dtype=float)
-        checks = (("x0", x0, (NX,)), ("x_ref", x_ref, (N, NX)), ("u_ref", u_ref, (N, NU)))
-        for name, value, shape in (*checks, ("weights", weights, (NW,))):
-            if value.shape != shape:
-                raise ValueError(f"{name} must have shape {shape}, got {value.shape}")
-            if not np.all(np.isfinite(value)):
-                raise ValueError(f"{name} contains NaN or infinite values: {value.tolist()}")
-        if np.any(weights < 0):
-            raise ValueError(f"weights must be non-negative, got {weights.tolist()}")
-        return x0, x_ref, u_ref, weights
+    def _parameters(self, x0: Any, x_ref: Any, u_ref: Any, weights: Any) -> np.ndarray:
+        """``P = [x0, x_ref, u_ref, weights]`` after checking shapes, finiteness and signs."""
+        N, names = self.horizon, ("x0", "x_ref", "u_ref", "weights")
+        weights = self.config.weights if weights is None else weights
+        parts = [np.asarray(v, dtype=float) for v in (x0, x_ref, u_ref, weights)]
+        for i, shape in enumerate(((NX,), (N, NX), (N, NU), (NW,))):
+            if len(shape) == 2 and parts[i].shape in ((shape[1],), (1, shape[1])):
+                parts[i] = np.broadcast_to(parts[i].reshape(1, -1), shape)  # one row per stage
+            if parts[i].shape != shape:
+                raise ValueError(f"{names[i]} must have shape {shape}, got {parts[i].shape}")
+        p = np.concatenate([a.ravel() for a in parts])
+        if not np.isfinite(p).all():  # one check; find the culprit only when it fails
+            bad = next(n for n, a in zip(names, parts, strict=True) if not np.isfinite(a).all())
+            raise ValueError(f"{bad} contains NaN or infinite values")
+        if (p[-NW:] < 0).any():
+            raise ValueError(f"weights must be non-negative, got {p[-NW:].tolist()}")
+        return p
+
+    def _pack(self, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+        if self.config.shooting == "single":
+            return u.ravel()
+        return np.concatenate([np.hstack([x[:-1], u]).ravel(), x[-1]])
 
     def _guess(self, x0: np.ndarray) -> tuple[np.ndarray, bool]:
-        """Decision-vector guess: the shifted previous plan, or rest at x0 (cold)."""
-        N = self.horizon
-        cold = self._plan is None or not self.config.warm_start
-        if cold:
-            u, x = np.zeros((N, NU)), np.tile(x0, (N + 1, 1))
-        else:
-            u, x = self._plan
-            u = np.vstack([u[1:], u[-1:]])
-            x = np.vstack([x[1:], x[-1:]])
-            # The pose's yaw may have wrapped by 2*pi since the last plan: follow it.
-            x[:, 2] += 2 * np.pi * np.round((x0[2] - x[0, 2]) / (2 * np.pi))
-            x[0] = x0
+        """Decision-vector guess: the last plan shifted by one stage, or rest at x0 (cold)."""
+        N, z = self.horizon, self._z
+        if z is None or not self.config.warm_start:
+            return self._pack(np.zeros((N, NU)), np.tile(x0, (N + 1, 1))), True
         if self.config.shooting == "single":
-            return u.ravel(), cold
-        return np.concatenate([np.hstack([x[:N], u]).ravel(), x[N]]), cold
+            return np.concatenate([z[NU:], z[-NU:]]), False
+        stage = NX + NU  # z = [x0, u0, x1, u1, ..., xN]: drop a stage, repeat the last
+        guess = np.concatenate([z[stage:], z[-stage:]])
+        # The pose's yaw may have wrapped by 2*pi since the last plan: follow it.
+        guess[2::stage] += 2 * np.pi * np.round((x0[2] - guess[2]) / (2 * np.pi))
+        guess[:NX] = x0
+        return guess, False
 
     def _call(self, guess: np.ndarray, p: np.ndarray, cold: bool) -> tuple:
         if self.config.solver == "rti":
@@ -350,8 +341,13 @@ class MPC:
         code = solver()
         stats = solver.stats()
         z = solver.outputs[0].copy()
-        success = code == 0 and bool(stats["success"]) and bool(np.all(np.isfinite(z)))
-        return z, success, str(stats["return_status"]), int(stats.get("iter_count", -1))
+        status, flag = stats["return_status"], stats.get("fatrop", {}).get("return_flag")
+        # fatrop's flag 2, "stopped at an acceptable point", is a failure to CasADi but IPOPT's
+        # Solved_To_Acceptable_Level a success: treat both alike. fatrop's status is a number.
+        if not isinstance(status, str):
+            status = f"{'acceptable' if flag == 2 else stats['unified_return_status']} ({status})"
+        success = code == 0 and (stats["success"] or flag == 2) and np.isfinite(z).all()
+        return z, bool(success), status, int(stats.get("iter_count", -1))
 
     def solve(self, x0: Any, x_ref: Any, u_ref: Any, weights: Any | None = None) -> MPCSolution:
         """Solve eq. 13 from state ``x0`` for the reference window; never raises on solver failure.
@@ -373,8 +369,8 @@ class MPC:
         ValueError
             A wrong shape, NaN/inf or a negative weight, before the solver is called.
         """
-        x0, x_ref, u_ref, weights = self._check(x0, x_ref, u_ref, weights)
-        p = np.concatenate([x0, x_ref.ravel(), u_ref.ravel(), weights])
+        p = self._parameters(x0, x_ref, u_ref, weights)
+        x0 = p[:NX]
         guess, cold = self._guess(x0)
         start = time.perf_counter()
         try:
@@ -384,17 +380,18 @@ class MPC:
         solve_time = time.perf_counter() - start
         N = self.horizon
         if success and self.config.shooting == "multiple":
-            u = z[:-NX].reshape(N, NX + NU)[:, NX:].copy()
-            x = np.vstack([z[:-NX].reshape(N, NX + NU)[:, :NX], z[-NX:]])
+            stages = z[:-NX].reshape(N, NX + NU)
+            u, x = stages[:, NX:].copy(), np.vstack([stages[:, :NX], z[-NX:]])
         elif success:
             u = z.reshape(N, NU).copy()
             self._rollout.inputs[0][:], self._rollout.inputs[1][:] = x0, z  # U is column-major
             self._rollout()
-            x = self._rollout.outputs[0].reshape(N + 1, NX).copy()
+            x = np.vstack([x0, self._rollout.outputs[0].reshape(N, NX)])
         elif self._plan is not None:  # the previous plan, one step on, then a stop
             u = np.vstack([self._plan[0][1:], np.zeros((1, NU))])
             x = np.vstack([x0, self._plan[1][2:], self._plan[1][-1:]])
         else:
             u, x = np.zeros((N, NU)), np.tile(x0, (N + 1, 1))
         self._plan = (u, x)
+        self._z = z if success else self._pack(u, x)
         return MPCSolution(u, x, bool(success), status, int(iterations), solve_time)

@@ -36,7 +36,7 @@ RTI_DEFAULTS: dict[str, Any] = {
     "max_iter_cold": 30,  # steps when there is no previous plan (first tick, after reset)
     "tol": 1e-8,  # stop early when max |step| falls below this
     "inf": 1e4,  # HPIPM bounds every variable; 1e4 stands for "unbounded" (metres, radians)
-    "hpipm": {"mode": "speed", "iter_max": 50},
+    "hpipm": {"mode": "speed_abs", "iter_max": 50},  # absolute tolerances: the fastest mode
 }
 
 _HPIPM_STATUS = {0: "success", 1: "max_iter", 2: "min_step", 3: "nan"}
