@@ -328,10 +328,13 @@ class Navigator:
             threshold=self.config.path.turn_threshold,
         )
         self.window = window
-        # Reference speed along distinct points, zero where the window is padded with its end.
+        # Reference speed along distinct points, zero where the window is padded with its end,
+        # and scaled down while the robot faces away from the path: asking for cruise speed
+        # while it still has to turn makes it swing wide through the corner into the obstacles.
         moving = np.r_[True, np.any(np.diff(window[:, :2], axis=0) != 0, axis=1)]
+        facing = max(0.0, math.cos(float(wrap_to_pi(window[0, 2] - pose[2]))))
         u_ref = np.zeros((horizon, 2))
-        u_ref[:, 0] = np.where(moving, self.config.cruise_speed, 0.0)
+        u_ref[:, 0] = np.where(moving, self.config.cruise_speed * facing, 0.0)
         weights = self.weights.update(window, pose) if self.features.adaptive_weights else None
         solution = self.mpc.solve(pose, window, u_ref, weights=weights)
         if solution.success:

@@ -119,5 +119,5 @@ def test_mwnav_run_unknown_solver_is_a_clear_error(capsys):
 
 
 def test_fast_solver_mission_also_succeeds():
-    result = simulate(_regression_world(), mpc=MPCConfig(solver="fatrop"), max_time=120.0)
+    result = simulate(_regression_world(), mpc=MPCConfig(solver="rti"), max_time=120.0)
     assert result.metrics.success
