@@ -1,0 +1,14 @@
+"""The paper's experiments (Section V): Table I, Table II, Fig. 6 and Fig. 7, and their runner.
+
+Each experiment is a module with ``main(argv) -> int`` (the ``mwnav table1|table2|fig6|fig7``
+commands), a ``make_tasks`` that lists its independent tasks, a module-level ``run_task`` and an
+``aggregate`` that turns the per-task rows into the table. :mod:`mwnav.experiments.runner` runs
+the tasks on local processes or a Dask cluster and resumes an interrupted run;
+:mod:`mwnav.experiments.paper` holds the published numbers printed beside ours.
+"""
+
+from __future__ import annotations
+
+from mwnav.experiments.runner import RunReport, Task, run_tasks
+
+__all__ = ["RunReport", "Task", "run_tasks"]

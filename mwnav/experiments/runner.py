@@ -1,0 +1,444 @@
+"""Run an experiment's tasks anywhere, append each result as it lands, and resume after a stop.
+
+An experiment is a list of :class:`Task` records and one module-level function
+``fn(task) -> dict`` that turns a task into a row of scalars. :func:`run_tasks` runs the tasks
+in-process (``jobs=1``), on local processes (``jobs > 1``, :class:`~concurrent.futures.
+ProcessPoolExecutor`) or on a Dask distributed cluster (``scheduler="tcp://host:port"``). Each row
+is appended to a CSV as soon as its task finishes (and flushed), so an interrupted run loses at
+most the tasks in flight; a rerun with the same file reads it and skips what is done.
+
+Results are identical however the tasks run because each task draws its randomness from
+:attr:`Task.seed`, a hash of its own fields, never from the order of execution.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import hashlib
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "Task",
+    "RunReport",
+    "ResultsMismatch",
+    "run_tasks",
+    "add_run_arguments",
+    "quiet",
+    "check_run_arguments",
+    "world_seeds",
+    "markdown_table",
+    "write_csv",
+    "record_run",
+]
+
+Scalar = int | float | str | bool
+_TASK_COLUMNS = ("key", "experiment", "world_seed", "repeat")
+
+
+class ResultsMismatch(ValueError):
+    """The results file in ``--out`` was written by another experiment or other options."""
+
+
+@dataclass(frozen=True)
+class Task:
+    """One unit of work: an experiment, a world seed, parameters and a repeat index.
+
+    Parameters are kept as sorted ``(name, value)`` pairs so that a task is hashable, picklable
+    and has one canonical :attr:`key`.
+
+    Examples
+    --------
+    >>> from mwnav.experiments.runner import Task
+    >>> t = Task.make("table2", 3, repeat=1, method="greedy", n=8)
+    >>> t.key
+    'table2|world=3|repeat=1|method=greedy|n=8'
+    >>> t.seed == Task.make("table2", 3, repeat=1, n=8, method="greedy").seed
+    True
+    >>> t.param("n"), t.as_dict()["method"]
+    (8, 'greedy')
+    """
+
+    experiment: str
+    world_seed: int
+    params: tuple[tuple[str, Scalar], ...] = ()
+    repeat: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.experiment or "|" in self.experiment:
+            raise ValueError(
+                f"Task.experiment must be a non-empty name without '|', got {self.experiment!r}"
+            )
+        for name, value in (("world_seed", self.world_seed), ("repeat", self.repeat)):
+            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
+                raise ValueError(f"Task.{name} must be an int >= 0, got {value!r}")
+        names = [k for k, _ in self.params]
+        if names != sorted(set(names)):
+            raise ValueError(f"Task.params must be sorted unique (name, value) pairs, got {names}")
+        for k, v in self.params:
+            if k in _TASK_COLUMNS or not isinstance(v, Scalar):
+                raise ValueError(
+                    f"Task.params[{k!r}] must be a scalar (int, float, str, bool) "
+                    f"under a name other than {_TASK_COLUMNS}, got {v!r}"
+                )
+
+    @classmethod
+    def make(cls, experiment: str, world_seed: int, *, repeat: int = 0, **params: Scalar) -> Task:
+        """A task with keyword parameters (sorted for you)."""
+        return cls(experiment, int(world_seed), tuple(sorted(params.items())), int(repeat))
+
+    @property
+    def key(self) -> str:
+        """The canonical identity of the task: the resume key in the CSV."""
+        parts = [self.experiment, f"world={self.world_seed}", f"repeat={self.repeat}"]
+        return "|".join(parts + [f"{k}={v}" for k, v in self.params])
+
+    @property
+    def seed(self) -> int:
+        """A 63-bit seed hashed from :attr:`key` (Python's ``hash`` is salted per process)."""
+        return int.from_bytes(hashlib.sha256(self.key.encode()).digest()[:8], "big") >> 1
+
+    def rng(self) -> np.random.Generator:
+        """A generator seeded by :attr:`seed`."""
+        return np.random.default_rng(self.seed)
+
+    def param(self, name: str) -> Scalar:
+        """One parameter's value (``KeyError`` naming the known ones if absent)."""
+        for k, v in self.params:
+            if k == name:
+                return v
+        raise KeyError(
+            f"task {self.key} has no parameter {name!r}; it has {[k for k, _ in self.params]}"
+        )
+
+    def as_dict(self) -> dict[str, Scalar]:
+        """The task's columns: key, experiment, world_seed, repeat and the parameters."""
+        head = {"key": self.key, "experiment": self.experiment, "world_seed": self.world_seed}
+        return {**head, "repeat": self.repeat, **dict(self.params)}
+
+
+@dataclass
+class RunReport:
+    """What :func:`run_tasks` did.
+
+    Attributes
+    ----------
+    rows : list of dict
+        One row per task, in the order of the tasks given, as read back from the CSV (so a fresh
+        run and a resumed one give identical rows).
+    computed, skipped : int
+        Tasks run now, and tasks found done in the CSV.
+    wall : float
+        Wall-clock seconds of this call.
+    path : Path
+        The CSV file.
+    """
+
+    rows: list[dict[str, Scalar]]
+    computed: int
+    skipped: int
+    wall: float
+    path: Path
+    columns: list[str] = field(default_factory=list)
+
+
+def quiet() -> bool:
+    """True when progress bars should stay silent: under test or when stderr is not a terminal."""
+    under_test = os.environ.get("MWNAV_TEST_MODE", "") not in ("", "0")
+    return under_test or not sys.stderr.isatty()
+
+
+def _parse(text: str) -> Scalar:
+    # CSV holds text: give numbers and booleans back their type (repr of a float round-trips).
+    if text in ("True", "False"):
+        return text == "True"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _read(path: Path, task_columns: list[str]) -> tuple[list[str], dict[str, dict[str, Scalar]]]:
+    """Header and rows by key of an existing results file (a torn last line is cut off)."""
+    if not path.exists() or path.stat().st_size == 0:
+        return [], {}
+    raw = path.read_bytes()
+    if not raw.endswith(b"\n"):  # a run killed mid-write: drop the partial row, keep the rest
+        raw = raw[: raw.rfind(b"\n") + 1]
+        path.write_bytes(raw)
+    lines = raw.decode().splitlines()
+    if not lines:
+        return [], {}
+    reader = csv.reader(lines)
+    header = next(reader)
+    if header[: len(task_columns)] != task_columns:
+        raise ResultsMismatch(
+            f"{path} has columns {header[: len(task_columns)]} but these tasks have "
+            f"{task_columns}: it was written by another experiment or other options; "
+            "use another --out directory or delete the file"
+        )
+    rows = {}
+    for values in reader:
+        if len(values) == len(header):
+            row = {k: (v if k == "key" else _parse(v)) for k, v in zip(header, values, strict=True)}
+            rows[row["key"]] = row
+    return header, rows
+
+
+@contextmanager
+def _dask_client(address: str) -> Iterator[Any]:
+    try:
+        from distributed import Client
+    except ImportError as err:  # pragma: no cover - the dask extra is part of the dev set-up
+        raise ImportError("--scheduler needs Dask: pip install 'mwnav[dask]'") from err
+    client = Client(address)
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+def _execute(
+    fn: Callable[[Task], dict], todo: list[Task], jobs: int, scheduler: str | None
+) -> Iterator[tuple[Task, dict]]:
+    """Yield (task, result) as tasks finish, on the chosen backend."""
+    if scheduler:
+        from distributed import as_completed as dask_completed
+
+        with _dask_client(scheduler) as client:
+            futures = {client.submit(fn, t, pure=False): t for t in todo}
+            for future in dask_completed(futures):
+                yield futures[future], future.result()
+    elif jobs == 1 or len(todo) <= 1:
+        for t in todo:
+            yield t, fn(t)
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = {pool.submit(fn, t): t for t in todo}
+            try:
+                for future in as_completed(futures):
+                    yield futures[future], future.result()
+            finally:
+                for future in futures:
+                    future.cancel()
+
+
+def run_tasks(
+    tasks: Sequence[Task],
+    fn: Callable[[Task], dict[str, Scalar]],
+    path: str | os.PathLike[str],
+    *,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    desc: str | None = None,
+) -> RunReport:
+    """Run the tasks not yet in ``path``, append each result as it finishes, return all rows.
+
+    Parameters
+    ----------
+    tasks : sequence of Task
+        All the tasks of the experiment; they must share their parameter names.
+    fn : callable
+        A module-level (picklable) function ``fn(task) -> dict`` of scalar results.
+    path : path-like
+        The CSV file; created with its folder when missing, read and extended when present.
+    jobs : int
+        Local worker processes (1 runs in this process).
+    scheduler : str, optional
+        A Dask scheduler address (``tcp://host:port``): the tasks run on that cluster instead.
+    desc : str, optional
+        Label of the progress bar.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from mwnav.experiments.runner import Task, run_tasks
+    >>> from mwnav.experiments.table2 import run_task
+    >>> params = dict(method="greedy", n=6, gamma=0.0, cost="euclidean")
+    >>> tasks = [Task.make("table2", s, **params) for s in range(2)]
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     first = run_tasks(tasks, run_task, f"{d}/t.csv")
+    ...     again = run_tasks(tasks, run_task, f"{d}/t.csv")
+    >>> first.computed, again.computed, again.skipped, first.rows == again.rows
+    (2, 0, 2, True)
+    """
+    tasks = list(tasks)
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise ValueError(f"jobs must be an int >= 1, got {jobs!r}")
+    keys = [t.key for t in tasks]
+    if len(set(keys)) != len(keys):
+        raise ValueError("run_tasks got duplicate tasks (same key twice)")
+    names = {tuple(k for k, _ in t.params) for t in tasks}
+    if len(names) > 1:
+        raise ValueError(f"tasks of one run must share their parameter names, got {sorted(names)}")
+    task_columns = list(_TASK_COLUMNS) + (list(next(iter(names))) if names else [])
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tic = time.perf_counter()
+    header, done = _read(path, task_columns)
+    todo = [t for t in tasks if t.key not in done]
+
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=len(todo), desc=desc or path.stem, disable=quiet() or not todo, unit="task")
+    with path.open("a", newline="") as f:
+        writer = csv.writer(f)
+        for task, result in _execute(fn, todo, jobs, scheduler):
+            clash = set(result) & set(task_columns)
+            if clash:
+                raise ValueError(f"{fn.__name__} returned {sorted(clash)}: names of task columns")
+            row = {**task.as_dict(), **result}
+            if not header:
+                header = list(row)
+                writer.writerow(header)
+            if list(row) != header:
+                raise ResultsMismatch(
+                    f"task {task.key} returned columns {list(row)[len(task_columns) :]} but "
+                    f"{path} has {header[len(task_columns) :]}: use another --out directory"
+                )
+            writer.writerow([row[k] for k in header])
+            f.flush()  # a row on disk is a task that a rerun will skip
+            bar.update(1)
+    bar.close()
+    _, done = _read(path, task_columns)
+    return RunReport(
+        rows=[done[k] for k in keys],
+        computed=len(todo),
+        skipped=len(tasks) - len(todo),
+        wall=time.perf_counter() - tic,
+        path=path,
+        columns=header,
+    )
+
+
+def add_run_arguments(
+    parser: argparse.ArgumentParser, *, worlds: int, out: str
+) -> argparse.ArgumentParser:
+    """Add the options every experiment shares: worlds, seed, jobs, scheduler, out."""
+    parser.add_argument(
+        "--worlds", type=int, default=worlds, help=f"random worlds (default {worlds})"
+    )
+    parser.add_argument(
+        "--seed", type=int, default=0, help="first world seed (worlds are S, S+1, ...)"
+    )
+    parser.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
+    parser.add_argument(
+        "--scheduler", help="run on a Dask cluster at this address (tcp://host:port)"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=Path(out), help=f"output folder (default {out})"
+    )
+    return parser
+
+
+def check_run_arguments(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
+    """Reject bad shared options with argparse's usage message (exit code 2)."""
+    if args.worlds < 1:
+        parser.error(f"--worlds must be >= 1, got {args.worlds}")
+    if args.seed < 0:
+        parser.error(f"--seed must be >= 0, got {args.seed}")
+    if args.jobs < 1:
+        parser.error(f"--jobs must be >= 1, got {args.jobs}")
+
+
+def world_seeds(args: argparse.Namespace) -> Iterable[int]:
+    """The world seeds of a run: ``--seed``, ``--seed + 1``, ... (``--worlds`` of them)."""
+    return range(args.seed, args.seed + args.worlds)
+
+
+def markdown_table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
+    """A GitHub markdown table.
+
+    Examples
+    --------
+    >>> from mwnav.experiments.runner import markdown_table
+    >>> print(markdown_table(["n", "acc"], [[8, "100 %"]]))
+    | n | acc |
+    |---|---|
+    | 8 | 100 % |
+    """
+    lines = ["| " + " | ".join(map(str, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(map(str, row)) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def write_csv(path: str | os.PathLike[str], rows: Sequence[dict[str, Any]]) -> Path:
+    """Write dictionaries with the same keys as a CSV file (the aggregate tables)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else [])
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
+
+
+def _git(*args: str) -> str:
+    try:
+        done = subprocess.run(
+            ["git", *args], capture_output=True, text=True, timeout=10, cwd=Path(__file__).parent
+        )
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    return done.stdout.strip() if done.returncode == 0 else ""
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wall: float) -> dict:
+    """Append this run's provenance to ``out/runs.jsonl`` and warn if the code has moved on.
+
+    A resumed run reuses rows computed by earlier runs; when those ran at another commit (or
+    with uncommitted changes), their rows may differ from what this code would compute, so a
+    note on stderr says to delete the folder to recompute.
+    """
+    path = Path(out) / "runs.jsonl"
+    earlier = [json.loads(x) for x in path.read_text().splitlines() if x] if path.exists() else []
+    dirty = _git("status", "--porcelain", "--", ":/mwnav").splitlines()
+    entry = {
+        "command": command,
+        "commit": _git("rev-parse", "--short", "HEAD"),
+        "uncommitted": sorted(x[3:] for x in dirty),
+        "finished": datetime.datetime.now().isoformat(timespec="seconds"),
+        "machine": f"{_cpu()}, {os.cpu_count()} CPUs, {platform.system()}",
+        "python": platform.python_version(),
+        "computed": report.computed,
+        "resumed": report.skipped,
+        "wall_s": round(wall, 1),
+    }
+    stale = {(e["commit"], tuple(e["uncommitted"])) for e in earlier if e["computed"]}
+    stale.discard((entry["commit"], tuple(entry["uncommitted"])))
+    if report.skipped and stale:
+        print(
+            f"note: {report.skipped} rows were computed by runs at other code versions "
+            f"{sorted(c for c, _ in stale)} (now {entry['commit']}); delete {Path(out)} to "
+            "recompute them with this code",
+            file=sys.stderr,
+        )
+    with path.open("a") as f:
+        f.write(json.dumps(entry) + "\n")
+    return entry

@@ -1,0 +1,292 @@
+"""Table I: the eight combinations of adaptive resolution, turn correction and adaptive weights.
+
+``mwnav table1`` drives the closed loop (:func:`mwnav.mission.simulate`) through the same random
+paper worlds (``GridWorld.random(seed)``: 10 waypoints, 25-35 obstacles, start (0, 0), goal
+(9, 9)) once per combination of :class:`mwnav.adaptive.Features`, and reports Table I's columns
+(RMS cross-track error, linear and angular jerk by eq. 15-16 as printed, traversal time) beside
+the paper's, plus what the paper leaves out: the jerks in true units (m/s^3, rad/s^3),
+collisions, the success rate and the control frequency of the whole stack.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from mwnav.experiments import paper
+from mwnav.experiments.runner import (
+    Task,
+    add_run_arguments,
+    check_run_arguments,
+    markdown_table,
+    record_run,
+    run_tasks,
+    world_seeds,
+    write_csv,
+)
+
+__all__ = ["main", "build_parser", "make_tasks", "run_task", "aggregate", "COMBINATIONS", "check"]
+
+EXPERIMENT = "table1"
+# (adaptive_resolution, turn_correction, adaptive_weights) in the paper's row order.
+COMBINATIONS: tuple[tuple[bool, bool, bool], ...] = tuple(paper.TABLE1)
+assert sorted(COMBINATIONS) == sorted(itertools.product((False, True), repeat=3))
+_MEANS = (
+    "cte_rms",
+    "jerk_linear",
+    "jerk_angular",
+    "jerk_linear_true",
+    "jerk_angular_true",
+    "traversal_time",
+    "control_hz",
+    "realtime_factor",
+)
+
+
+def _features(task: Task):
+    from mwnav.adaptive import Features
+
+    return Features(
+        adaptive_resolution=bool(task.param("adaptive_resolution")),
+        turn_correction=bool(task.param("turn_correction")),
+        adaptive_weights=bool(task.param("adaptive_weights")),
+    )
+
+
+def run_task(task: Task) -> dict:
+    """One mission: a world, a feature combination; the metrics as a flat row."""
+    from mwnav.mission import simulate
+    from mwnav.mpc import MPCConfig
+    from mwnav.world import GridWorld
+
+    world = GridWorld.random(task.world_seed)
+    mpc = MPCConfig(solver=str(task.param("solver")))
+    tic = time.perf_counter()
+    result = simulate(
+        world,
+        features=_features(task),
+        method=str(task.param("method")),
+        mpc=mpc,
+        seed=task.world_seed,
+        max_time=float(task.param("max_time")),
+    )
+    m = result.metrics
+    row = {k: float(getattr(m, k)) for k in _MEANS}
+    return {
+        **row,
+        "collisions": int(m.collisions),
+        "reached": len(m.reached),
+        "unreachable": len(m.unreachable),
+        "targets": len(world.waypoints) + 1,
+        "success": bool(m.success),
+        "wall_s": time.perf_counter() - tic,
+    }
+
+
+def make_tasks(
+    seeds: Sequence[int], *, method: str = "exact", max_time: float = 600.0, solver: str = "ipopt"
+) -> list[Task]:
+    """The 8 combinations on each world (the mission's seed is the world's, so every combination
+    meets the same world and the same sensor noise)."""
+    return [
+        Task.make(
+            EXPERIMENT,
+            seed,
+            adaptive_resolution=ar,
+            turn_correction=tc,
+            solver=solver,
+            adaptive_weights=aw,
+            method=method,
+            max_time=float(max_time),
+        )
+        for ar, tc, aw in COMBINATIONS
+        for seed in seeds
+    ]
+
+
+def aggregate(rows: Sequence[dict]) -> list[dict]:
+    """Per combination: mean metrics over the worlds, collisions, success rate (%)."""
+    out = []
+    for combo in COMBINATIONS:
+        mine = [
+            r
+            for r in rows
+            if (r["adaptive_resolution"], r["turn_correction"], r["adaptive_weights"]) == combo
+        ]
+        if not mine:
+            continue
+        ar, tc, aw = combo
+        entry = {"adaptive_resolution": ar, "turn_correction": tc, "adaptive_weights": aw}
+        entry.update({k: float(np.mean([r[k] for r in mine])) for k in _MEANS})
+        entry["collisions"] = int(sum(r["collisions"] for r in mine))
+        entry["missions_with_collision"] = int(sum(r["collisions"] > 0 for r in mine))
+        entry["success_pct"] = 100.0 * float(np.mean([r["success"] for r in mine]))
+        entry["worlds"] = len(mine)
+        out.append(entry)
+    return out
+
+
+def check(table: Sequence[dict]) -> tuple[bool, str]:
+    """Is the full-feature row no worse than the no-feature row in CTE and angular jerk?"""
+    by = {(r["adaptive_resolution"], r["turn_correction"], r["adaptive_weights"]): r for r in table}
+    full, none = by.get((True, True, True)), by.get((False, False, False))
+    if not (full and none):
+        return False, "check: needs both the all-features and the no-features rows"
+    cte = full["cte_rms"] <= none["cte_rms"]
+    jerk = full["jerk_angular"] <= none["jerk_angular"]
+    verdict = "PASS" if cte and jerk else "FAIL"
+    word = {True: "no worse", False: "WORSE"}
+    return cte and jerk, (
+        f"check ({verdict}): all features vs none: CTE {full['cte_rms']:.3f} vs "
+        f"{none['cte_rms']:.3f} m ({word[cte]}), angular jerk (eq. 15-16) "
+        f"{full['jerk_angular']:.4f} vs {none['jerk_angular']:.4f} ({word[jerk]})"
+    )
+
+
+def markdown(table: Sequence[dict], *, note: str = "") -> str:
+    """Table I with the paper's values beside ours, the extra columns, and the check line."""
+    mark = {True: "✓", False: "×"}
+    header = [
+        "Adaptive res.",
+        "Turn corr.",
+        "Adaptive w.",
+        "CTE m (ours)",
+        "(paper)",
+        "J_lin eq.15 (ours)",
+        "(paper)",
+        "J_ang eq.15 (ours)",
+        "(paper)",
+        "time s (ours)",
+        "(paper)",
+        "J_lin m/s³",
+        "J_ang rad/s³",
+        "collisions (missions)",
+        "success %",
+        "control Hz",
+    ]
+    body = []
+    for r in table:
+        combo = (r["adaptive_resolution"], r["turn_correction"], r["adaptive_weights"])
+        p = paper.TABLE1[combo]
+        body.append(
+            [
+                *(mark[c] for c in combo),
+                f"{r['cte_rms']:.3f}",
+                f"{p.cte:g}",
+                f"{r['jerk_linear']:.4f}",
+                f"{p.jerk_linear:g}",
+                f"{r['jerk_angular']:.4f}",
+                f"{p.jerk_angular:g}",
+                f"{r['traversal_time']:.1f}",
+                f"{p.traversal_time:g}",
+                f"{r['jerk_linear_true']:.2f}",
+                f"{r['jerk_angular_true']:.2f}",
+                f"{r['collisions']} ({r['missions_with_collision']})",
+                f"{r['success_pct']:.0f}",
+                f"{r['control_hz']:.0f}",
+            ]
+        )
+    worlds = table[0]["worlds"] if table else 0
+    notes = [
+        check(table)[1],
+        f"Means over {worlds} random paper worlds per row (the same worlds in every row).",
+        "J eq.15: eq. 15-16 exactly as printed (dT cancels: the mean absolute second difference "
+        "of v and w per tick), to compare with the paper's columns; J m/s³, rad/s³: the "
+        "dimensionally correct mean absolute second derivative. The two differ by dT² and "
+        "depend on the control period, so neither compares across simulators in absolute terms.",
+        "Traversal time is the mean over all missions (a mission that times out counts its "
+        "max time); success: every reachable waypoint and the goal reached with no collision.",
+        f"Paper: Webots with a TIAGo Base on an {paper.MACHINE}; ours: a pymunk stand-in with "
+        "a TIAGo-like diff drive and the CasADi MPC (see results/README.md for the machine).",
+    ]
+    if note:
+        notes.append(note)
+    title = "# Table I: adaptive resolution, turn correction and adaptive weights\n\n"
+    return title + markdown_table(header, body) + "\n\n" + "\n".join(f"- {t}" for t in notes) + "\n"
+
+
+def plot(table: Sequence[dict], path: Path) -> Path:
+    """Four panels (CTE, the two eq. 15-16 jerks, traversal time): ours and the paper's bars."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(12, 6), layout="constrained")
+    axes = fig.subplots(2, 2).ravel()
+    labels = [
+        "".join(
+            "RTW"[k] if c else "-"
+            for k, c in enumerate(
+                (r["adaptive_resolution"], r["turn_correction"], r["adaptive_weights"])
+            )
+        )
+        for r in table
+    ]
+    x = np.arange(len(table))
+    panels = (
+        ("cte_rms", "cte", "RMS CTE (m)"),
+        ("jerk_linear", "jerk_linear", "linear jerk eq. 15"),
+        ("jerk_angular", "jerk_angular", "angular jerk eq. 15"),
+        ("traversal_time", "traversal_time", "traversal time (s)"),
+    )
+    for ax, (ours, theirs, title) in zip(axes, panels, strict=True):
+        combos = [
+            (r["adaptive_resolution"], r["turn_correction"], r["adaptive_weights"]) for r in table
+        ]
+        ax.bar(x - 0.2, [r[ours] for r in table], 0.4, label="ours")
+        ax.bar(x + 0.2, [getattr(paper.TABLE1[c], theirs) for c in combos], 0.4, label="paper")
+        ax.set(title=title, xticks=x, xticklabels=labels)
+    axes[0].legend()
+    fig.suptitle("Table I (R: adaptive resolution, T: turn correction, W: adaptive weights)")
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The options of ``mwnav table1``."""
+    p = argparse.ArgumentParser(prog="mwnav table1", description=__doc__.split("\n")[0])
+    p.add_argument("--method", default="exact", help="next-waypoint method (default exact)")
+    p.add_argument("--max-time", type=float, default=600.0, help="simulated seconds per mission")
+    p.add_argument("--solver", default="ipopt", help="MPC solver: ipopt (the paper's), fatrop, rti")
+    add_run_arguments(p, worlds=10, out="results/table1")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``mwnav table1``: run (or resume); write tasks.csv, table1.csv, table1.md, table1.png."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    check_run_arguments(args, parser)
+    if not args.max_time > 0:
+        parser.error(f"--max-time must be positive, got {args.max_time}")
+    tic = time.perf_counter()
+    tasks = make_tasks(
+        list(world_seeds(args)), method=args.method, max_time=args.max_time, solver=args.solver
+    )
+    report = run_tasks(
+        tasks,
+        run_task,
+        args.out / "tasks.csv",
+        jobs=args.jobs,
+        scheduler=args.scheduler,
+        desc="table1",
+    )
+    table = aggregate(report.rows)
+    write_csv(args.out / "table1.csv", table)
+    text = markdown(table)
+    (args.out / "table1.md").write_text(text)
+    plot(table, args.out / "table1.png")
+    print(text)
+    wall = time.perf_counter() - tic
+    record_run(
+        args.out, "mwnav table1 " + " ".join(sys.argv[1:] if argv is None else argv), report, wall
+    )
+    print(
+        f"{report.computed} missions run, {report.skipped} resumed from {report.path}; "
+        f"wall time {wall:.1f} s"
+    )
+    return 0

@@ -1,0 +1,368 @@
+"""Table II: accuracy and computation time of the waypoint-ordering methods (Section V-C).
+
+``mwnav table2`` orders the waypoints of random paper worlds with best_cost (the paper's BCP),
+probabilistic (Algorithm 1, errata fixed, ``gamma`` repeats per world with different seeds),
+greedy, and exact (Held-Karp, beyond the paper), all on the same instances: the robot at the start
+(0, 0), the goal (9, 9), straight-line (Euclidean) costs as in the paper. Accuracy is the share of
+runs whose tour cost equals the optimum within 1e-9.
+
+What "number of waypoints" counts
+---------------------------------
+We read the paper's N as *every* point of the tour: the start, N - 2 intermediate waypoints and
+the goal. Algorithm 1 permutes ``[cur_node] + current_waypoints`` with the first and the last
+fixed, so N points give (N - 2)! orders, and the paper's own numbers fit only this reading:
+
+* memory: 14 waypoints needed 72.5 GB and 13 needed 5.2 GB. A Python list of 12! = 4.8e8 tuples
+  of 12 cells takes about 4.8e8 * 144 B = 69 GB, and 11! tuples of 11 about 5.4 GB; 14! orders
+  (8.7e10) would not fit in any of those.
+* time: BCP took 31 s at N = 12, about 9 microseconds for each of 10! = 3.6e6 orders in Python;
+  12! = 4.8e8 orders would take over an hour.
+
+So ``--waypoints 8 ... 12`` builds ``GridWorld.random(seed, n_waypoints=N - 2)``; N = 12 is the
+10-waypoint world of Table I.
+
+The accuracy reference is exact's optimum: it equals best_cost's (a test in the ordering module,
+and this table checks it again wherever both ran), and it costs milliseconds where best_cost
+enumerates 10! orders. best_cost itself can be timed on fewer worlds at large N
+(``--bcp-worlds``); the markdown says on how many.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from mwnav.experiments import paper
+from mwnav.experiments.runner import (
+    Task,
+    add_run_arguments,
+    check_run_arguments,
+    markdown_table,
+    record_run,
+    run_tasks,
+    world_seeds,
+    write_csv,
+)
+from mwnav.world import GridWorld
+
+__all__ = ["main", "build_parser", "make_tasks", "run_task", "aggregate", "TOL", "METHODS"]
+
+TOL = 1e-9  # costs "equal" within this (sums of square roots differ in the last bits)
+METHODS = ("best_cost", "probabilistic", "greedy", "exact")
+EXPERIMENT = "table2"
+
+
+def instance(n: int, world_seed: int) -> tuple[tuple[int, int], list, tuple[int, int]]:
+    """Start, intermediate waypoints and goal of the paper world with N = ``n`` tour points.
+
+    Examples
+    --------
+    >>> from mwnav.experiments.table2 import instance
+    >>> start, waypoints, goal = instance(8, 0)
+    >>> start, len(waypoints), goal
+    ((0, 0), 6, (9, 9))
+    """
+    if n < 2:
+        raise ValueError(
+            f"the number of waypoints counts start and goal, so it must be >= 2, got {n}"
+        )
+    world = GridWorld.random(world_seed, n_waypoints=n - 2)
+    return world.start, list(world.waypoints), world.goal
+
+
+def _timed(call: Callable[[], object], min_time: float, warm: bool) -> tuple[object, float]:
+    """The call's result and its mean wall time, repeating fast calls for ``min_time`` seconds.
+
+    ``warm`` makes one untimed call first: best_cost and exact cache tables (of suffix orders,
+    of subset layers) once per process, a one-off cost that is not the method's per call.
+    """
+    if warm:
+        call()
+    count, tic = 0, time.perf_counter()
+    while True:
+        result = call()
+        count += 1
+        elapsed = time.perf_counter() - tic
+        if elapsed >= min_time:
+            return result, elapsed / count
+
+
+def solve(
+    method: str,
+    start,
+    waypoints,
+    goal,
+    *,
+    gamma: float,
+    seed: int,
+    cost: str = "euclidean",
+    min_time: float = 0.0,
+):
+    """Run one ordering method and time it: ``(OrderResult, seconds per call)``.
+
+    The probabilistic method gets a fresh generator seeded with ``seed`` on every call, so
+    repeated timing calls return the same order; it has no cache, so it is timed cold, the
+    others after one warm-up call.
+    """
+    from mwnav import ordering
+
+    if method == "probabilistic":
+
+        def call():
+            rng = np.random.default_rng(seed)
+            return ordering.probabilistic(start, waypoints, goal, cost=cost, gamma=gamma, rng=rng)
+    elif method in METHODS:
+
+        def call():
+            return getattr(ordering, method)(start, waypoints, goal, cost=cost)
+    else:
+        raise ValueError(f"unknown method {method!r}: use one of {METHODS}")
+    return _timed(call, min_time, warm=method != "probabilistic")
+
+
+def run_task(task: Task) -> dict:
+    """One ordering call of one world: its cost, examined orders, time and order."""
+    method, n, gamma = task.param("method"), int(task.param("n")), float(task.param("gamma"))
+    start, waypoints, goal = instance(n, task.world_seed)
+    # greedy and exact take micro- to milliseconds: average several calls for a steady time.
+    min_time = 0.02 if method in ("greedy", "exact") else 0.0
+    result, seconds = solve(
+        method,
+        start,
+        waypoints,
+        goal,
+        gamma=gamma,
+        seed=task.seed,
+        cost=str(task.param("cost")),
+        min_time=min_time,
+    )
+    return {
+        "tour_cost": float(result.cost),
+        "examined": int(result.examined),
+        "time_s": seconds,
+        "order": " ".join(f"{i},{j}" for i, j in result.order),
+    }
+
+
+def make_tasks(
+    waypoints: Sequence[int],
+    seeds: Sequence[int],
+    *,
+    gamma: float = 2.0,
+    repeats: int = 10,
+    bcp_worlds: int | None = None,
+    bcp_from: int = 11,
+    cost: str = "euclidean",
+) -> list[Task]:
+    """The tasks of Table II: for each N and world, exact, greedy, best_cost and the repeats.
+
+    best_cost runs on the first ``bcp_worlds`` worlds only when ``N >= bcp_from`` (None: all).
+    Non-probabilistic tasks carry ``gamma=0.0`` (not applicable) so that changing ``--gamma``
+    reruns only the probabilistic tasks. ``cost`` is "euclidean" (the paper's) or "manhattan".
+    """
+    tasks = []
+    for n in waypoints:
+        for k, seed in enumerate(seeds):
+            for method in ("exact", "greedy", "best_cost"):
+                if method != "best_cost" or bcp_worlds is None or n < bcp_from or k < bcp_worlds:
+                    tasks.append(
+                        Task.make(EXPERIMENT, seed, method=method, n=n, gamma=0.0, cost=cost)
+                    )
+            for r in range(repeats):
+                tasks.append(
+                    Task.make(
+                        EXPERIMENT,
+                        seed,
+                        repeat=r,
+                        method="probabilistic",
+                        n=n,
+                        gamma=float(gamma),
+                        cost=cost,
+                    )
+                )
+    return tasks
+
+
+def aggregate(rows: Sequence[dict]) -> list[dict]:
+    """Per N and method: accuracy (%), mean time (s), worlds and runs, mean excess cost (%)."""
+    best = {(r["n"], r["world_seed"]): r["tour_cost"] for r in rows if r["method"] == "exact"}
+    out = []
+    for n in sorted({r["n"] for r in rows}):
+        for method in METHODS:
+            mine = [r for r in rows if r["n"] == n and r["method"] == method]
+            if not mine:
+                continue
+            ref = np.array([best[(n, r["world_seed"])] for r in mine])
+            cost = np.array([r["tour_cost"] for r in mine])
+            if np.any(cost < ref - TOL):
+                raise AssertionError(f"{method} beat exact's optimum at N={n}: exact is wrong")
+            out.append(
+                {
+                    "waypoints": n,
+                    "method": method,
+                    "accuracy_pct": 100.0 * float(np.mean(np.abs(cost - ref) <= TOL)),
+                    "mean_time_s": float(np.mean([r["time_s"] for r in mine])),
+                    "worlds": len({r["world_seed"] for r in mine}),
+                    "runs": len(mine),
+                    "excess_cost_pct": 100.0 * float(np.mean(cost / ref - 1.0)),
+                    "examined": float(np.mean([r["examined"] for r in mine])),
+                }
+            )
+    return out
+
+
+def _fmt_time(seconds: float) -> str:
+    return f"{seconds:.2g}" if seconds < 0.01 else f"{seconds:.3f}"
+
+
+def markdown(
+    table: Sequence[dict], *, gamma: float, cost: str = "euclidean", note: str = ""
+) -> str:
+    """Table II with the paper's values in the column beside ours."""
+    by = {(r["waypoints"], r["method"]): r for r in table}
+    header = ["N (start+goal incl.)"]
+    for label in ("BCP", "Probabilistic", "Greedy"):
+        header += [f"{label} acc % (ours)", "(paper)", f"{label} time s (ours)", "(paper)"]
+    header += ["Exact acc % (ours)", "Exact time s (ours)"]
+    body, timed_on = [], []
+    for n in sorted({r["waypoints"] for r in table}):
+        p = paper.TABLE2.get(n)
+        cells = [str(n)]
+        for method, acc, sec in (("best_cost", 0, 1), ("probabilistic", 2, 3), ("greedy", 4, 5)):
+            r = by.get((n, method))
+            ours = (f"{r['accuracy_pct']:.0f}", _fmt_time(r["mean_time_s"])) if r else ("-", "-")
+            cells += [ours[0], f"{p[acc]:g}" if p else "-", ours[1], f"{p[sec]:g}" if p else "-"]
+        r = by[(n, "exact")]
+        cells += [f"{r['accuracy_pct']:.0f}", _fmt_time(r["mean_time_s"])]
+        body.append(cells)
+        b = by.get((n, "best_cost"))
+        if b and b["worlds"] < r["worlds"]:
+            timed_on.append(f"N={n}: best_cost run on {b['worlds']} of {r['worlds']} worlds")
+    prob = [r for r in table if r["method"] == "probabilistic"]
+    runs = f"{prob[0]['runs'] // prob[0]['worlds']} runs per world" if prob else ""
+    notes = [
+        f"Probabilistic: gamma = {gamma:g}, {runs}. Accuracy: tour cost equal to the optimum "
+        f"within {TOL:g} (reference: exact's optimum, identical to best_cost's wherever both ran).",
+        "N counts the start and the goal (N - 2 intermediate waypoints, (N - 2)! orders): see "
+        "`mwnav.experiments.table2` for why the paper's memory and time figures imply this.",
+        f"{cost.capitalize()} costs"
+        + (" (the paper's)." if cost == "euclidean" else " (not the paper's Euclidean ones).")
+        + " Times are wall seconds per call on this machine in Python (after one warm-up call "
+        "for best_cost, greedy and exact, whose tables are cached per process); "
+        f"the paper's are on an {paper.MACHINE} with a list of all permutations in memory.",
+    ]
+    if timed_on:
+        notes.append("best_cost timed on fewer worlds: " + "; ".join(timed_on) + ".")
+    if note:
+        notes.append(note)
+    title = "# Table II: accuracy and average computation time of the ordering methods\n\n"
+    return title + markdown_table(header, body) + "\n\n" + "\n".join(f"- {t}" for t in notes) + "\n"
+
+
+def plot(table: Sequence[dict], path: Path) -> Path:
+    """Accuracy and time against N, ours (solid) and the paper's (dashed)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10, 4), layout="constrained")
+    acc_ax, time_ax = fig.subplots(1, 2)
+    colours = {"best_cost": "C0", "probabilistic": "C1", "greedy": "C2", "exact": "C3"}
+    cols = {"best_cost": (0, 1), "probabilistic": (2, 3), "greedy": (4, 5)}
+    for method, colour in colours.items():
+        rows = sorted((r for r in table if r["method"] == method), key=lambda r: r["waypoints"])
+        ns = [r["waypoints"] for r in rows]
+        acc_ax.plot(ns, [r["accuracy_pct"] for r in rows], "o-", color=colour, label=method)
+        time_ax.semilogy(ns, [r["mean_time_s"] for r in rows], "o-", color=colour, label=method)
+        if method in cols:
+            pn = [n for n in ns if n in paper.TABLE2]
+            a, t = cols[method]
+            acc_ax.plot(pn, [paper.TABLE2[n][a] for n in pn], "s--", color=colour, alpha=0.6)
+            time_ax.semilogy(pn, [paper.TABLE2[n][t] for n in pn], "s--", color=colour, alpha=0.6)
+    acc_ax.set(
+        xlabel="number of waypoints N (start and goal included)",
+        ylabel="accuracy (%)",
+        title="accuracy (solid: ours, dashed: paper)",
+        ylim=(-5, 105),
+    )
+    time_ax.set(xlabel="number of waypoints N", ylabel="seconds per call", title="computation time")
+    ns = sorted({r["waypoints"] for r in table})
+    for ax in (acc_ax, time_ax):
+        ax.set_xticks(ns)
+    acc_ax.legend()
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The options of ``mwnav table2``."""
+    p = argparse.ArgumentParser(prog="mwnav table2", description=__doc__.split("\n")[0])
+    p.add_argument(
+        "--waypoints",
+        type=int,
+        nargs="+",
+        default=[8, 9, 10, 11, 12],
+        help="numbers of waypoints N, start and goal included (default 8-12)",
+    )
+    p.add_argument("--gamma", type=float, default=2.0, help="probabilistic gamma (default 2)")
+    p.add_argument(
+        "--cost",
+        choices=("euclidean", "manhattan"),
+        default="euclidean",
+        help="distance between waypoints (default euclidean, the paper's)",
+    )
+    p.add_argument("--repeats", type=int, default=10, help="probabilistic runs per world (10)")
+    p.add_argument(
+        "--bcp-worlds",
+        type=int,
+        default=None,
+        help="run best_cost on only this many worlds when N >= 11 (default: all)",
+    )
+    add_run_arguments(p, worlds=10, out="results/table2")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``mwnav table2``: run (or resume); write tasks.csv, table2.csv, table2.md, table2.png."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    check_run_arguments(args, parser)
+    if args.gamma < 1:
+        parser.error(f"--gamma must be >= 1, got {args.gamma}")
+    if args.repeats < 1 or min(args.waypoints) < 3:
+        parser.error("--repeats must be >= 1 and every --waypoints >= 3 (start, goal, one more)")
+    tic = time.perf_counter()
+    tasks = make_tasks(
+        sorted(set(args.waypoints)),
+        list(world_seeds(args)),
+        gamma=args.gamma,
+        repeats=args.repeats,
+        bcp_worlds=args.bcp_worlds,
+        cost=args.cost,
+    )
+    report = run_tasks(
+        tasks,
+        run_task,
+        args.out / "tasks.csv",
+        jobs=args.jobs,
+        scheduler=args.scheduler,
+        desc="table2",
+    )
+    table = aggregate(report.rows)
+    write_csv(args.out / "table2.csv", table)
+    text = markdown(table, gamma=args.gamma, cost=args.cost)
+    (args.out / "table2.md").write_text(text)
+    plot(table, args.out / "table2.png")
+    print(text)
+    wall = time.perf_counter() - tic
+    record_run(
+        args.out, "mwnav table2 " + " ".join(sys.argv[1:] if argv is None else argv), report, wall
+    )
+    print(
+        f"{report.computed} tasks run, {report.skipped} resumed from {report.path}; "
+        f"wall time {wall:.1f} s"
+    )
+    return 0

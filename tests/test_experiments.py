@@ -1,0 +1,168 @@
+"""The experiments: identical results however they run, resume, and the paper's columns."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from mwnav.experiments import fig6, fig7, paper, table1, table2
+from mwnav.experiments.runner import ResultsMismatch, Task, run_tasks
+
+# Columns that depend on the wall clock; everything else must match exactly across backends.
+TIMING = {"time_s", "wall_s", "control_hz", "realtime_factor", "mean_time_s", "relative_time_pct"}
+
+
+def _rows(path):
+    with open(path, newline="") as f:
+        rows = [{k: v for k, v in r.items() if k not in TIMING} for r in csv.DictReader(f)]
+    return sorted(rows, key=lambda r: r.get("key", str(r)))
+
+
+def _table2(out, *extra):
+    args = ["--waypoints", "6", "7", "--worlds", "2", "--repeats", "3", "--out", str(out)]
+    assert table2.main([*args, *extra]) == 0
+
+
+# --- the task record -------------------------------------------------------------------------
+def test_task_seed_depends_on_fields_only():
+    a = Task.make("table2", 4, repeat=2, method="probabilistic", n=9, gamma=2.0)
+    b = Task.make("table2", 4, repeat=2, gamma=2.0, n=9, method="probabilistic")
+    c = Task.make("table2", 4, repeat=3, method="probabilistic", n=9, gamma=2.0)
+    assert a == b and a.seed == b.seed and a.seed != c.seed
+    assert a.rng().integers(1 << 30) == b.rng().integers(1 << 30)
+    with pytest.raises(ValueError, match="world_seed"):
+        Task.make("table2", -1)
+    with pytest.raises(ValueError, match="scalar"):
+        Task.make("table2", 0, cells=[1, 2])
+
+
+# --- Table II: backends, resume, accuracy, the paper's columns ---------------------------------
+def test_table2_serial_equals_two_processes_and_resumes(tmp_path, capsys):
+    _table2(tmp_path / "serial")
+    _table2(tmp_path / "jobs", "--jobs", "2")
+    assert _rows(tmp_path / "serial" / "tasks.csv") == _rows(tmp_path / "jobs" / "tasks.csv")
+    assert _rows(tmp_path / "serial" / "table2.csv") == _rows(tmp_path / "jobs" / "table2.csv")
+    before = (tmp_path / "serial" / "table2.md").read_text()
+    tasks_before = (tmp_path / "serial" / "tasks.csv").read_text()
+    capsys.readouterr()
+    _table2(tmp_path / "serial")  # same --out: everything is found done
+    assert "0 tasks run, 24 resumed" in capsys.readouterr().out
+    assert (tmp_path / "serial" / "table2.md").read_text() == before
+    assert (tmp_path / "serial" / "tasks.csv").read_text() == tasks_before
+    for name in ("table2.csv", "table2.md", "table2.png"):
+        assert (tmp_path / "serial" / name).stat().st_size > 0
+    runs = [json.loads(x) for x in (tmp_path / "serial" / "runs.jsonl").read_text().splitlines()]
+    assert [(r["computed"], r["resumed"]) for r in runs] == [(24, 0), (0, 24)]
+    assert runs[0]["command"].startswith("mwnav table2 --waypoints 6 7")
+
+
+def test_table2_accuracy_and_paper_columns(tmp_path):
+    out = tmp_path / "t2"
+    assert (
+        table2.main(["--waypoints", "8", "--worlds", "2", "--repeats", "2", "--out", str(out)]) == 0
+    )
+    rows = list(csv.DictReader(open(out / "table2.csv")))
+    acc = {r["method"]: float(r["accuracy_pct"]) for r in rows}
+    assert acc["best_cost"] == 100.0 and acc["exact"] == 100.0
+    assert 0.0 <= acc["greedy"] <= 100.0 and 0.0 <= acc["probabilistic"] <= 100.0
+    text = (out / "table2.md").read_text()
+    p = paper.TABLE2[8]
+    assert "(paper)" in text and "BCP acc % (ours)" in text
+    for value in (p.bcp_time, p.probabilistic_accuracy, p.probabilistic_time, p.greedy_time):
+        assert f"| {value:g} |" in text
+
+
+def test_table2_manhattan_costs_keep_exact_and_best_cost_equal(tmp_path):
+    out = tmp_path / "m"
+    argv = ["--waypoints", "7", "--worlds", "2", "--repeats", "1", "--cost", "manhattan"]
+    assert table2.main([*argv, "--out", str(out)]) == 0
+    rows = list(csv.DictReader(open(out / "table2.csv")))
+    assert {r["method"]: float(r["accuracy_pct"]) for r in rows}["best_cost"] == 100.0
+    assert "Manhattan costs (not the paper's" in (out / "table2.md").read_text()
+
+
+def test_bcp_worlds_limits_best_cost_only_at_large_n():
+    tasks = table2.make_tasks([10, 11], [0, 1, 2], repeats=1, bcp_worlds=1)
+    bcp = [(t.param("n"), t.world_seed) for t in tasks if t.param("method") == "best_cost"]
+    assert bcp == [(10, 0), (10, 1), (10, 2), (11, 0)]
+
+
+def test_resume_recomputes_only_missing_and_torn_rows(tmp_path):
+    tasks = [
+        Task.make("table2", s, method="greedy", n=6, gamma=0.0, cost="euclidean") for s in range(4)
+    ]
+    path = tmp_path / "tasks.csv"
+    first = run_tasks(tasks[:3], table2.run_task, path)
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text("".join(lines[:-1]) + lines[-1][:15])  # a run killed mid-row
+    second = run_tasks(tasks, table2.run_task, path)
+    assert (first.computed, second.computed, second.skipped) == (3, 2, 2)
+    assert [r["tour_cost"] for r in second.rows[:3]] == [r["tour_cost"] for r in first.rows]
+    with pytest.raises(ResultsMismatch, match="another --out"):
+        run_tasks([Task.make("other", 0, x=1)], table2.run_task, path)
+
+
+@pytest.mark.slow
+def test_dask_local_cluster_equals_serial(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    _table2(tmp_path / "serial")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        _table2(tmp_path / "dask", "--scheduler", cluster.scheduler_address)
+    assert _rows(tmp_path / "serial" / "tasks.csv") == _rows(tmp_path / "dask" / "tasks.csv")
+
+
+# --- Fig. 6 and Fig. 7 -------------------------------------------------------------------------
+def test_fig6_gamma_one_is_exhaustive(tmp_path):
+    out = tmp_path / "f6"
+    argv = ["--waypoints", "7", "--gammas", "2", "4", "--worlds", "2", "--repeats", "2"]
+    assert fig6.main([*argv, "--out", str(out)]) == 0
+    rows = {float(r["gamma"]): r for r in csv.DictReader(open(out / "fig6.csv"))}
+    assert sorted(rows) == [1.0, 2.0, 4.0]  # gamma = 1 added as the reference
+    assert float(rows[1.0]["accuracy_pct"]) == 100.0
+    assert float(rows[1.0]["relative_examined_pct"]) == 100.0
+    assert float(rows[2.0]["relative_examined_pct"]) == pytest.approx(50.0, abs=1.0)
+    assert float(rows[4.0]["relative_examined_pct"]) == pytest.approx(25.0, abs=1.0)
+    assert (out / "fig6.png").stat().st_size > 0
+
+
+def test_fig7_counts_optimal_orders(tmp_path):
+    out = tmp_path / "f7"
+    argv = ["--waypoints", "7", "--gammas", "1", "2", "--worlds", "2", "--repeats", "3"]
+    assert fig7.main([*argv, "--out", str(out)]) == 0
+    rows = {float(r["gamma"]): r for r in csv.DictReader(open(out / "fig7.csv"))}
+    whole = float(rows[1.0]["mean_optimal"])
+    assert whole >= 1.0  # the whole space holds every optimal order, at least one
+    assert float(rows[2.0]["mean_optimal"]) <= whole
+    assert float(rows[1.0]["min_optimal"]) >= 1.0
+
+
+# --- Table I -----------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_table1_serial_equals_two_processes(tmp_path):
+    argv = ["--worlds", "1", "--max-time", "4"]
+    assert table1.main([*argv, "--out", str(tmp_path / "serial")]) == 0
+    assert table1.main([*argv, "--out", str(tmp_path / "jobs"), "--jobs", "2"]) == 0
+    serial = _rows(tmp_path / "serial" / "tasks.csv")
+    assert len(serial) == 8 and serial == _rows(tmp_path / "jobs" / "tasks.csv")
+    text = (tmp_path / "serial" / "table1.md").read_text()
+    assert "check (" in text and "(paper)" in text
+    assert "| 0.007 |" in text and "| 152.224 |" in text
+
+
+def test_fig7_counts_the_sample_probabilistic_examines():
+    from mwnav import ordering
+
+    start, wps, goal = table2.instance(9, 3)
+    optimum = ordering.exact(start, wps, goal).cost
+    for gamma, seed in ((2.0, 5), (3.0, 11), (1.5, 2)):
+        hits, examined, best = fig7.count_optimal(
+            start, wps, goal, gamma=gamma, rng=seed, optimum=optimum
+        )
+        result = ordering.probabilistic(start, wps, goal, gamma=gamma, rng=seed)
+        assert examined == result.examined
+        assert best == pytest.approx(result.cost, abs=1e-9)
+        assert (hits > 0) == (abs(result.cost - optimum) <= 1e-9)
