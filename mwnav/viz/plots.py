@@ -8,21 +8,38 @@ tests and notebooks can hand them small stand-ins.
 
 Artists carry a ``gid`` ("obstacle", "waypoint", "order-label", "collision", ...) so that a test
 or a notebook cell can find what was drawn.
+
+The palette and the shared drawing steps live in :mod:`mwnav.viz.plots_base`, the mission plots
+(:func:`plot_mission`, :func:`plot_controls` and the event helpers) in
+:mod:`mwnav.viz.mission_plots`; this module re-exports them, so ``from mwnav.viz.plots import X``
+works for every name in ``__all__``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, fields
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
-from matplotlib.colors import is_color_like
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, FancyArrowPatch, Patch, Rectangle
+from matplotlib.patches import FancyArrowPatch, Patch, Rectangle
+
+from mwnav.viz.mission_plots import event_cells, event_positions, plot_controls, plot_mission
+from mwnav.viz.plots_base import (
+    FIG1,
+    Cell,
+    Palette,
+    _ax,
+    _cells,
+    _center,
+    _draw_world,
+    _grid,
+    _markers,
+    _number,
+)
 
 __all__ = [
     "FIG1",
@@ -36,143 +53,6 @@ __all__ = [
     "plot_world",
     "save_figure",
 ]
-
-Cell = tuple[int, int]
-
-
-@dataclass(frozen=True)
-class Palette:
-    """Colours shared by the 2-D plots and the 3-D scenes (any matplotlib colour; hex for 3-D).
-
-    Examples
-    --------
-    >>> Palette().start
-    '#1a9e1a'
-    >>> Palette(goal="nonsense")
-    Traceback (most recent call last):
-    ...
-    ValueError: Palette.goal='nonsense' is not a colour; use a name or '#rrggbb'
-    """
-
-    start: str = "#1a9e1a"
-    goal: str = "#d62020"
-    waypoint: str = "#1f4fe0"
-    obstacle: str = "#161616"  # Fig. 1's black; also "discovered" (the robot knows it)
-    undiscovered: str = "#a8a8a8"  # a true obstacle the robot has not seen (yet)
-    path: str = "#ff9f1c"
-    trajectory: str = "#8e44ad"
-    robot: str = "#8e44ad"
-    heading: str = "#ffffff"
-    collision: str = "#e00000"
-    unreachable: str = "#000000"
-    floor: str = "#f2f2ee"
-    grid: str = "#8a8a8a"
-    sky_top: str = "#f5f6f8"  # 3-D background gradient: neutral, so no Fig. 1 colour hides in it
-    sky_bottom: str = "#c4c7cc"
-    speed_cmap: str = "viridis"
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name == "speed_cmap":
-                if value not in plt.colormaps():
-                    raise ValueError(f"Palette.speed_cmap={value!r} is not a matplotlib colormap")
-            elif not is_color_like(value):
-                raise ValueError(
-                    f"Palette.{f.name}={value!r} is not a colour; use a name or '#rrggbb'"
-                )
-
-
-FIG1 = Palette()
-
-
-def _ax(ax: Axes | None) -> Axes:
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6.4, 5.6))
-    return ax
-
-
-def _center(cell: Iterable[int], cell_size: float) -> tuple[float, float]:
-    i, j = cell
-    return (i + 0.5) * cell_size, (j + 0.5) * cell_size
-
-
-def _cells(cells) -> set[Cell]:
-    """A set of cells from a KnownMap (``.blocked``), a set, or None."""
-    if cells is None:
-        return set()
-    cells = getattr(cells, "blocked", cells)
-    return {(int(i), int(j)) for i, j in cells}
-
-
-def _grid(ax: Axes, size: int, cell_size: float, palette: Palette) -> None:
-    extent = size * cell_size
-    edges = np.arange(size + 1) * cell_size
-    ax.set_xlim(0, extent)
-    ax.set_ylim(0, extent)
-    ax.set_aspect("equal")
-    step = max(1, size // 10)
-    ax.set_xticks(edges[::step])
-    ax.set_yticks(edges[::step])
-    ax.vlines(edges, 0, extent, colors=palette.grid, linewidth=0.5, alpha=0.5, zorder=0.5)
-    ax.hlines(edges, 0, extent, colors=palette.grid, linewidth=0.5, alpha=0.5, zorder=0.5)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-
-
-def _obstacles(ax, world, known, palette) -> list[Patch]:
-    """True obstacles; with ``known``, discovered ones black and the rest grey and hatched."""
-    cs = world.cell_size
-    true = _cells(world.obstacles)
-    handles = []
-    if known is None:
-        groups = [(true, "obstacle", dict(facecolor=palette.obstacle), "obstacles")]
-    else:
-        found = _cells(known)
-        groups = [
-            (found, "obstacle-discovered", dict(facecolor=palette.obstacle), "discovered"),
-            (
-                true - found,
-                "obstacle-undiscovered",
-                dict(facecolor=palette.undiscovered, hatch="///", edgecolor="#555555"),
-                "not discovered",
-            ),
-        ]
-    for cells, gid, style, label in groups:
-        for i, j in sorted(cells):
-            r = Rectangle((i * cs, j * cs), cs, cs, linewidth=0.5, zorder=1, gid=gid, **style)
-            ax.add_patch(r)
-        if cells:
-            handles.append(Patch(label=f"{label} ({len(cells)})", **style))
-    return handles
-
-
-def _markers(ax, world, palette) -> list[Patch]:
-    cs = world.cell_size
-    r = 0.28 * cs
-    items = [(world.start, palette.start, "start")]
-    items += [(c, palette.waypoint, "waypoint") for c in world.waypoints]
-    items += [(world.goal, palette.goal, "goal")]
-    for cell, colour, gid in items:
-        ax.add_patch(Circle(_center(cell, cs), r, color=colour, zorder=3, gid=gid))
-    return [
-        Patch(color=palette.start, label="start"),
-        Patch(color=palette.goal, label="goal"),
-        Patch(color=palette.waypoint, label="waypoints"),
-    ]
-
-
-def _draw_world(ax, world, known, palette) -> list[Patch]:
-    _grid(ax, world.size, world.cell_size, palette)
-    return _obstacles(ax, world, known, palette) + _markers(ax, world, palette)
-
-
-def _number(ax, order: Sequence[Cell], cell_size: float) -> None:
-    """Visit numbers 1..len(order) on the markers (the goal, last, gets the last number)."""
-    for k, cell in enumerate(order, start=1):
-        x, y = _center(cell, cell_size)
-        style = dict(ha="center", va="center", color="white", fontsize=8, fontweight="bold")
-        ax.text(x, y, str(k), zorder=4, gid="order-label", **style)
 
 
 def plot_world(
@@ -345,145 +225,6 @@ def plot_known_map(
         f"{known_map.graph.number_of_nodes()} free vertices"
     )
     return ax
-
-
-def event_cells(result, kind: str) -> list[Cell]:
-    """The cells of ``result``'s events of one kind (by value, e.g. ``"waypoint_unreachable"``)."""
-    return [tuple(e.cell) for e in result.events if _kind(e) == kind and e.cell is not None]
-
-
-def event_positions(result, kind: str) -> np.ndarray:
-    """Where the robot was at each event of one kind: (E, 2), interpolated along the trajectory.
-
-    Falls back to the event's cell centre when the trajectory is empty.
-    """
-    events = [e for e in result.events if _kind(e) == kind]
-    tr = result.trajectory
-    t = np.asarray(tr.t, dtype=float)
-    if not events:
-        return np.zeros((0, 2))
-    if t.size == 0:
-        cs = result.world.cell_size
-        return np.array([_center(e.cell, cs) for e in events if e.cell is not None]).reshape(-1, 2)
-    times = np.array([e.t for e in events], dtype=float)
-    return np.column_stack([np.interp(times, t, tr.x), np.interp(times, t, tr.y)])
-
-
-def _kind(event) -> str:
-    return getattr(event.kind, "value", event.kind)
-
-
-def plot_mission(
-    result, *, ax: Axes | None = None, color_by_speed: bool = True, palette: Palette = FIG1
-) -> Axes:
-    """Draw a whole mission: the world, what was discovered, the plans and the drive.
-
-    True obstacles the robot never saw are grey and hatched, discovered ones black; every
-    planned reference path is dashed; the driven trajectory is coloured by speed (or plain);
-    the waypoints are numbered in the order they were reached; waypoints found unreachable get a
-    hollow X; every collision a red x where the robot was.
-
-    Parameters
-    ----------
-    result : MissionResult
-        Anything with ``world, trajectory (t, x, y, v), paths, events, order, discovered``.
-    ax : Axes, optional
-    color_by_speed : bool
-        Colour the trajectory by its linear speed (with a colour bar).
-    palette : Palette
-
-    Returns
-    -------
-    Axes
-    """
-    ax = _ax(ax)
-    world = result.world
-    handles = _draw_world(ax, world, result.discovered, palette)
-    for k, pts in enumerate(result.paths):
-        pts = np.asarray(pts, dtype=float).reshape(-1, 2)
-        label = "reference paths" if k == 0 else None
-        style = dict(color=palette.path, linewidth=1.0, alpha=0.7, zorder=2)
-        ax.plot(*pts.T, "--", gid="reference-path", label=label, **style)
-    tr = result.trajectory
-    xy = np.column_stack([np.asarray(tr.x, float), np.asarray(tr.y, float)])
-    if len(xy) > 1 and color_by_speed:
-        segments = np.stack([xy[:-1], xy[1:]], axis=1)
-        lines = LineCollection(segments, cmap=palette.speed_cmap, linewidths=2.0)
-        lines.set(zorder=3.5, gid="trajectory")
-        lines.set_array(np.asarray(tr.v, float)[:-1])
-        ax.add_collection(lines)
-        ax.figure.colorbar(lines, ax=ax, shrink=0.7, pad=0.02, label="speed (m/s)")
-    elif len(xy):
-        style = dict(color=palette.trajectory, linewidth=2.0, zorder=3.5)
-        ax.plot(*xy.T, "-", gid="trajectory", label="trajectory", **style)
-    _number(ax, list(result.order), world.cell_size)
-    bad = event_cells(result, "waypoint_unreachable")
-    if bad:
-        c = np.array([_center(cell, world.cell_size) for cell in bad])
-        style = dict(marker="X", s=220, facecolors="white", edgecolors=palette.unreachable)
-        ax.scatter(*c.T, linewidths=1.5, zorder=5, gid="unreachable", **style)
-        ax.collections[-1].set_label(f"unreachable ({len(bad)})")
-    hits = event_positions(result, "collision")
-    if len(hits):
-        style = dict(marker="x", s=90, color=palette.collision, linewidths=2.5, zorder=6)
-        ax.scatter(*hits.T, gid="collision", label=f"collisions ({len(hits)})", **style)
-    handles += ax.get_legend_handles_labels()[0]
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=4, fontsize=8)
-    ax.set_title(_summary(result), fontsize=9)
-    return ax
-
-
-def _summary(result) -> str:
-    m = getattr(result, "metrics", None)
-    reached = len(result.order)
-    total = len(result.world.waypoints) + 1
-    if m is None:
-        return f"reached {reached}/{total}"
-    return (
-        f"reached {reached}/{total}, {getattr(m, 'traversal_time', float('nan')):.1f} s, "
-        f"CTE {getattr(m, 'cte_rms', float('nan')):.3f} m, "
-        f"collisions {getattr(m, 'collisions', 0)}"
-    )
-
-
-def plot_controls(result, *, palette: Palette = FIG1) -> Figure:
-    """Plot the executed linear and angular speeds against time, with the mission's events.
-
-    Dotted lines mark waypoints reached; red lines collisions.
-
-    Parameters
-    ----------
-    result : MissionResult
-        Anything with ``trajectory (t, v, w)`` and ``events``.
-    palette : Palette
-
-    Returns
-    -------
-    Figure
-        Two stacked Axes, v (m/s) on top and w (rad/s) below.
-    """
-    fig, (ax_v, ax_w) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 4.2))
-    tr = result.trajectory
-    ax_v.plot(tr.t, tr.v, color=palette.trajectory, linewidth=1.2, gid="v")
-    ax_w.plot(tr.t, tr.w, color=palette.path, linewidth=1.2, gid="w")
-    for e in result.events:
-        kind = _kind(e)
-        if kind in ("waypoint_reached", "collision"):
-            style = (
-                dict(color="0.4", linestyle=":", gid="reached")
-                if kind == "waypoint_reached"
-                else dict(color=palette.collision, linestyle="-", gid="collision")
-            )
-            for ax in (ax_v, ax_w):
-                ax.axvline(e.t, linewidth=0.8, **style)
-    ax_v.set_ylabel("v (m/s)")
-    ax_w.set_ylabel("w (rad/s)")
-    ax_w.set_xlabel("t (s)")
-    for ax in (ax_v, ax_w):
-        ax.grid(True, alpha=0.3)
-    ax_v.set_title("executed controls (dotted: waypoint reached, red: collision)", fontsize=9)
-    fig.tight_layout()
-    return fig
 
 
 def save_figure(fig: Figure | Axes, path: str | Path, *, dpi: int = 150) -> Path:

@@ -1,0 +1,365 @@
+"""Panels for the controller and the closed loop: single vs multiple shooting (notebook 04), the
+adaptive switches and MPC weights (notebook 05) and a whole mission (notebook 06).
+
+The two closed-loop panels run a mission only on their Run button; the shooting panel solves a
+few MPC ticks on the kinematic model per horizon (cached). Re-exported by
+:mod:`mwnav.viz.widgets`; see :mod:`mwnav.viz.panels_base` for how a panel works.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ipywidgets as widgets
+import numpy as np
+
+from mwnav.adaptive import Features
+from mwnav.mission import simulate
+from mwnav.mpc import MPC, MPCConfig
+from mwnav.paths import nearest_index, reference_window
+from mwnav.robot import step
+from mwnav.viz.html import mission_html, show_html
+from mwnav.viz.panels_base import _Panel, _slider
+from mwnav.viz.plots import plot_mission, plot_reference_path, plot_world
+from mwnav.world import GridWorld
+
+__all__ = [
+    "AdaptivePanel",
+    "MissionPanel",
+    "ShootingPanel",
+    "ShootingStats",
+    "adaptive_panel",
+    "mission_panel",
+    "shooting_panel",
+    "track",
+]
+
+
+# --- 04: single vs multiple shooting ------------------------------------------------------------
+@dataclass(frozen=True)
+class ShootingStats:
+    """One transcription at one horizon, tracking a path for a few ticks from the same pose.
+
+    ``prediction`` is the first (cold) solve's predicted states, (N+1, 3); ``first_control`` its
+    ``(v, w)``; ``solve_ms`` the median wall-clock ms per solve over the warm-started ticks;
+    ``iterations`` the solver's iterations per tick (the first one cold); ``build_s`` the seconds
+    spent building the NLP.
+    """
+
+    shooting: str
+    horizon: int
+    prediction: np.ndarray
+    first_control: tuple[float, float]
+    solve_ms: float
+    iterations: tuple[int, ...]
+    build_s: float
+
+
+def track(path, pose, config: MPCConfig, *, ticks: int, speed: float) -> ShootingStats:
+    """Run ``ticks`` MPC ticks along ``path`` on the kinematic model (no simulator, no map)."""
+    mpc = MPC(config)
+    x = np.asarray(pose, dtype=float)
+    N, progress = config.horizon, 0
+    prediction, first, times, iterations = None, None, [], []
+    for _ in range(ticks):
+        progress = nearest_index(path, x[:2], min_index=progress)
+        window = reference_window(path, x, N, start_index=progress, turn_correction=False)
+        sol = mpc.solve(x, window, np.tile([speed, 0.0], (N, 1)))
+        if prediction is None:
+            prediction, first = sol.x, sol.command
+        else:
+            times.append(sol.solve_time)
+        iterations.append(sol.iterations)
+        x = step(x, sol.u[0], config.dt, config.integrator)
+    solve_ms = 1e3 * float(np.median(times)) if times else float("nan")
+    return ShootingStats(config.shooting, N, prediction, first, solve_ms, tuple(iterations),
+                         mpc.build_time)  # fmt: skip
+
+
+class ShootingPanel(_Panel):
+    """A horizon slider; both transcriptions solve the same problem at that horizon."""
+
+    def __init__(self, path, pose, config: MPCConfig, ticks: int, speed: float, horizons):
+        self.path, self.pose, self.config = path, tuple(pose), config
+        self.ticks, self.speed = ticks, speed
+        lo, hi, stride = horizons
+        self.horizon = _slider("horizon N", config.horizon, lo, hi, stride, kind=widgets.IntSlider)
+        super().__init__([self.horizon], figsize=(6.4, 4.4))
+        self._cache: dict[tuple[str, int], ShootingStats] = {}
+        self.stats: dict[str, ShootingStats] = {}
+        self._observe(self.horizon)
+        self.update()
+
+    def run(self, shooting: str, horizon: int) -> ShootingStats:
+        """The statistics of one transcription at one horizon (cached: a rebuild takes time)."""
+        key = (shooting, horizon)
+        if key not in self._cache:
+            cfg = MPCConfig(**{**vars(self.config), "horizon": horizon, "shooting": shooting})
+            self._cache[key] = track(self.path, self.pose, cfg, ticks=self.ticks, speed=self.speed)
+        return self._cache[key]
+
+    def update(self) -> None:
+        N = int(self.horizon.value)
+        self.stats = {s: self.run(s, N) for s in ("single", "multiple")}
+        self.fig.clear()
+        ax = self.fig.add_subplot()
+        plot_reference_path(self.path, ax=ax, cell_size=self.path.cell_size, color="0.7",
+                            label="reference path")  # fmt: skip
+        for (name, st), style in zip(self.stats.items(), ("-", "--"), strict=True):
+            ax.plot(st.prediction[:, 0], st.prediction[:, 1], style, linewidth=2, gid=name,
+                    label=f"{name} shooting: predicted x(1..{N})")  # fmt: skip
+        ax.legend(fontsize=8, loc="best")
+        rows = "".join(
+            f"<tr><td>{st.shooting}</td><td>{st.solve_ms:.2f}</td>"
+            f"<td>{np.mean(st.iterations[1:] or st.iterations):.1f}</td>"
+            f"<td>{st.iterations[0]}</td><td>{st.build_s * 1e3:.0f}</td></tr>"
+            for st in self.stats.values()
+        )
+        self.label.value = (
+            f"<table><tr><th>N = {N}</th><th>ms / solve (warm)</th><th>iterations (warm)</th>"
+            f"<th>iterations (cold)</th><th>build ms</th></tr>{rows}</table>"
+        )
+        self._render()
+
+
+def shooting_panel(path, *, pose=None, config: MPCConfig | None = None, ticks: int = 6,
+                   speed: float = 0.6, horizons=(5, 40, 5)) -> ShootingPanel:  # fmt: skip
+    """Single vs multiple shooting on the same tracking problem, with a horizon slider.
+
+    Parameters
+    ----------
+    path : ReferencePath
+        The path to track.
+    pose : (x, y, yaw), optional
+        Where the robot starts (default: the path's first point and yaw).
+    config : MPCConfig, optional
+        Everything but ``horizon`` and ``shooting``, which the panel sets.
+    ticks : int
+        MPC ticks per transcription and horizon (on the kinematic model).
+    speed : float
+        The reference speed ``u_ref`` (m/s).
+    horizons : (lo, hi, step)
+        The slider's range.
+
+    Returns
+    -------
+    ShootingPanel
+        ``.horizon`` (IntSlider), ``.stats`` (``{"single": ShootingStats, "multiple": ...}``).
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import shooting_panel
+    >>> path = mwnav.build_reference_path([(0, 0), (1, 0), (2, 0)])
+    >>> config = mwnav.MPCConfig(horizon=5)
+    >>> panel = shooting_panel(path, ticks=2, horizons=(5, 10, 5), config=config)
+    >>> panel.stats["multiple"].prediction.shape
+    (6, 3)
+    """
+    if pose is None:
+        pose = (*path.points[0], float(path.yaw[0]))
+    return ShootingPanel(path, pose, config or MPCConfig(), ticks, speed, horizons)
+
+
+# --- 05 and 06: closed-loop runs (on an explicit Run button only) --------------------------------
+def _metrics_html(result) -> str:
+    m = result.metrics
+    rows = [
+        ("success", m.success),
+        ("reached", f"{len(m.reached)} / {len(result.world.waypoints) + 1}"),
+        ("unreachable", ", ".join(map(str, m.unreachable)) or "none"),
+        ("collisions", m.collisions), ("cross-track error RMS", f"{m.cte_rms:.3f} m"),
+        ("jerk, eq. 15-16 (lin / ang)", f"{m.jerk_linear:.4f} / {m.jerk_angular:.4f}"),
+        ("jerk, m/s^3 / rad/s^3", f"{m.jerk_linear_true:.2f} / {m.jerk_angular_true:.2f}"),
+        ("traversal time", f"{m.traversal_time:.1f} s"),
+        ("control rate", f"{m.control_hz:.0f} Hz ({m.realtime_factor:.1f}x real time)"),
+    ]  # fmt: skip
+    return "<table>" + "".join(f"<tr><td>{k}</td><td>{v}</td></tr>" for k, v in rows) + "</table>"
+
+
+def _features(panel):
+    return Features(adaptive_resolution=panel.adaptive_resolution.value,
+                    turn_correction=panel.turn_correction.value,
+                    adaptive_weights=panel.adaptive_weights.value)  # fmt: skip
+
+
+def _feature_boxes(panel, features) -> list[widgets.Widget]:
+    panel.adaptive_resolution = widgets.Checkbox(value=features.adaptive_resolution,
+                                                 description="adaptive resolution")  # fmt: skip
+    panel.turn_correction = widgets.Checkbox(value=features.turn_correction,
+                                             description="turn correction")  # fmt: skip
+    panel.adaptive_weights = widgets.Checkbox(value=features.adaptive_weights,
+                                              description="adaptive weights")  # fmt: skip
+    return [panel.adaptive_resolution, panel.turn_correction, panel.adaptive_weights]
+
+
+class AdaptivePanel(_Panel):
+    """Feature toggles and Q, R sliders; Run drives one mission and overlays it on the last one."""
+
+    def __init__(self, world, features, mpc: MPCConfig, max_time: float):
+        self.world, self.mpc, self.max_time = world, mpc, max_time
+        boxes = _feature_boxes(self, features)
+        qx, _, qyaw = mpc.Q
+        rv, rw = mpc.R
+        self.q_xy = _slider("Q x, y", qx, 0.0, 50.0, 0.5)
+        self.q_yaw = _slider("Q yaw", qyaw, 0.0, 20.0, 0.1)
+        self.r_v = _slider("R v", rv, 0.0, 5.0, 0.05)
+        self.r_w = _slider("R w", rw, 0.0, 2.0, 0.01)
+        self.run_button = widgets.Button(description="Run", button_style="primary")
+        self.run_button.on_click(lambda _button: self.run())
+        controls = [widgets.HBox(boxes), widgets.HBox([self.q_xy, self.q_yaw]),
+                    widgets.HBox([self.r_v, self.r_w]), self.run_button]  # fmt: skip
+        super().__init__(controls, figsize=(6.4, 5.2))
+        #: (MissionResult, Features, MPCConfig) of the previous and the current run
+        self.runs: list[tuple] = []
+        self.label.value = "set the switches and weights, then press Run"
+
+    @property
+    def config(self) -> MPCConfig:
+        """The MPC settings the sliders describe (Q and R are unused with adaptive weights)."""
+        return MPCConfig(**{**vars(self.mpc), "Q": (self.q_xy.value, self.q_xy.value,
+                                                    self.q_yaw.value),
+                            "R": (self.r_v.value, self.r_w.value)})  # fmt: skip
+
+    @property
+    def result(self):
+        """The MissionResult of the last run (None before the first)."""
+        return self.runs[-1][0] if self.runs else None
+
+    @property
+    def previous(self):
+        """The MissionResult of the run before it (None until there are two)."""
+        return self.runs[-2][0] if len(self.runs) > 1 else None
+
+    def run(self):
+        """Drive one mission with the current settings; returns the MissionResult."""
+
+        features, config = _features(self), self.config
+        result = simulate(self.world, features=features, mpc=config, max_time=self.max_time)
+        self.runs = [*self.runs[-1:], (result, features, config)]
+        self.update()
+        return result
+
+    def update(self) -> None:
+        if not self.runs:
+            return
+
+        self.fig.clear()
+        ax = self.fig.add_subplot()
+        plot_world(self.world, ax=ax, legend=False)
+        for k, pts in enumerate(self.result.paths):
+            ax.plot(pts[:, 0], pts[:, 1], ":", color="#e0b000", lw=2,
+                    label="reference (A* path)" if k == 0 else None)  # fmt: skip
+        styles = [("current", "#1f4fe0"), ("previous", "#d62020")][: len(self.runs)][::-1]
+        for (res, features, _), (gid, colour) in zip(self.runs, styles, strict=True):
+            label = f"{gid} run ({features.label}): CTE {res.metrics.cte_rms:.3f} m"
+            ax.plot(res.trajectory.x, res.trajectory.y, "-", color=colour, lw=2, gid=gid,
+                    label=label)  # fmt: skip
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1))
+        _, features, config = self.runs[-1]
+        weights = f"Q, R = {config.weights}"
+        if features.adaptive_weights:
+            weights = "adaptive weight schedule (the Q, R sliders are unused)"
+        self.label.value = f"<b>{features.label}</b>, {weights}" + _metrics_html(self.result)
+        self._render()
+
+
+def adaptive_panel(world, *, features=None, mpc: MPCConfig | None = None,
+                   max_time: float = 60.0) -> AdaptivePanel:  # fmt: skip
+    """Table I's switches and the MPC weights on one world; Run overlays a run on the previous one.
+
+    Returns
+    -------
+    AdaptivePanel
+        ``.adaptive_resolution``, ``.turn_correction``, ``.adaptive_weights`` (Checkboxes),
+        ``.q_xy``, ``.q_yaw``, ``.r_v``, ``.r_w`` (FloatSliders), ``.run()`` (also the Run
+        button), ``.result`` and ``.previous`` (MissionResults), ``.config`` (the MPCConfig).
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import adaptive_panel
+    >>> panel = adaptive_panel(mwnav.GridWorld(3, (0, 0), (2, 2), [], [(1, 1)]))
+    >>> panel.q_yaw.value = 2.5
+    >>> panel.config.Q[2], panel.result is None  # nothing runs until Run is pressed
+    (2.5, True)
+    """
+
+    return AdaptivePanel(world, features or Features(), mpc or MPCConfig(), max_time)
+
+
+class MissionPanel(_Panel):
+    """World seed, features, method and gamma; Run simulates and shows plot, metrics and 3-D."""
+
+    METHODS = ("exact", "best_cost", "probabilistic", "greedy")
+
+    def __init__(self, seed, method, gamma, features, max_time, world_options, animation):
+        self.max_time, self.world_options = max_time, dict(world_options)
+        self.seed = widgets.BoundedIntText(value=seed, min=0, max=10**9, description="world seed")
+        boxes = _feature_boxes(self, features)
+        self.method = widgets.Dropdown(options=self.METHODS, value=method, description="method")
+        self.gamma = _slider("gamma", gamma, 1.0, 8.0, 0.1)
+        self.show_animation = widgets.Checkbox(value=animation, description="3-D animation")
+        self.run_button = widgets.Button(description="Run", button_style="primary")
+        self.run_button.on_click(lambda _button: self.run())
+        self.animation = widgets.HTML()
+        controls = [widgets.HBox([self.seed, self.method, self.gamma]), widgets.HBox(boxes),
+                    widgets.HBox([self.show_animation, self.run_button])]  # fmt: skip
+        super().__init__(controls, figsize=(7.0, 5.2))
+        self.children = (*self.children, self.animation)
+        self.result = None
+        self.label.value = "pick a world and the settings, then press Run"
+
+    def world(self):
+        """The random paper world of the current seed."""
+
+        return GridWorld.random(int(self.seed.value), **self.world_options)
+
+    def run(self):
+        """Simulate one mission with the current settings; returns the MissionResult."""
+
+        self.label.value = "running..."
+        self.result = r = simulate(self.world(), features=_features(self), method=self.method.value,
+                                   gamma=float(self.gamma.value), seed=int(self.seed.value),
+                                   max_time=self.max_time)  # fmt: skip
+        self.fig.clear()
+        plot_mission(r, ax=self.fig.add_subplot())
+        self.label.value = (f"<b>seed {self.seed.value}, {_features(self).label}, "
+                            f"{self.method.value}</b>" + _metrics_html(r))  # fmt: skip
+        self.animation.value = show_html(mission_html(r)).data if self.show_animation.value else ""
+        self._render()
+        return r
+
+
+def mission_panel(*, seed: int = 0, method: str = "exact", gamma: float = 2.0, features=None,
+                  max_time: float = 600.0, world_options=None,
+                  animation: bool = True) -> MissionPanel:  # fmt: skip
+    """The whole closed loop on a random paper world, on a Run button.
+
+    Parameters
+    ----------
+    seed, method, gamma, features
+        Initial values of the controls.
+    max_time : float
+        Simulated seconds before a mission is stopped.
+    world_options : dict, optional
+        Passed to ``GridWorld.random`` (``size``, ``n_waypoints``, ``n_obstacles``): small worlds
+        for quick runs and tests.
+    animation : bool
+        Initially show the meshcat animation (offline HTML in an iframe, no server).
+
+    Returns
+    -------
+    MissionPanel
+        ``.seed``, ``.method``, ``.gamma``, the three feature Checkboxes, ``.show_animation``,
+        ``.run()`` (also the Run button), ``.result`` (MissionResult), ``.animation`` (HTML).
+
+    Examples
+    --------
+    >>> from mwnav.viz.widgets import mission_panel
+    >>> small = {"size": 5, "n_waypoints": 2, "n_obstacles": (3, 5)}
+    >>> panel = mission_panel(seed=7, world_options=small)
+    >>> panel.world() == mwnav.GridWorld.random(7, **small), panel.result is None
+    (True, True)
+    """
+
+    return MissionPanel(seed, method, gamma, features or Features(), max_time,
+                        world_options or {}, animation)  # fmt: skip
