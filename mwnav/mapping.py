@@ -39,6 +39,21 @@ class MapConfig:
         A ray that stops on an obstacle's face gives a point exactly on the cell boundary, which
         floor division may put in the free cell in front; pushed a little, it lands inside the
         obstacle cell. Keep it a few times the range noise and well below half a cell.
+    corner_margin : float
+        Metres. A hit closer than this to two grid lines at once lies where two faces meet: the
+        ray may have stopped on either, so the cell behind it is ambiguous and the point is not
+        counted. Without it, noisy hits along a wall or a face, near the grid lines that cross
+        it, vote for the free cells beside the obstacle.
+    max_range : float or None
+        Metres. Hits farther than this from the sensor are not counted: an error of the heading
+        estimate moves a hit by range x error, so distant hits misplace cells first. None counts
+        every hit.
+    free_weight : float
+        Free-space evidence, beyond the paper's pure vote count: every ray also counts the cells
+        it passed through before its hit, and a cell is blocked only while its hits exceed
+        ``free_weight`` times its pass-throughs. A free cell beside a wall is crossed by many
+        rays, so the odd misplaced hit (a noisy pose estimate shifts every hit) cannot block it;
+        a real obstacle is never crossed. 0 is the paper's rule.
     accumulate : bool
         True (the paper's incremental map): votes add up over scans. False: each scan votes on its
         own, so only a cell hit ``vote_threshold`` times in one scan is blocked; more robust to
@@ -60,6 +75,9 @@ class MapConfig:
 
     vote_threshold: int = 3
     hit_push: float = 0.05
+    corner_margin: float = 0.03
+    max_range: float | None = 4.0
+    free_weight: float = 1.0
     accumulate: bool = True
     remember_visited: bool = True
 
@@ -74,6 +92,12 @@ class MapConfig:
             raise ValueError(
                 f"MapConfig.hit_push must be >= 0 (metres along the ray), got {self.hit_push}"
             )
+        if not (math.isfinite(self.corner_margin) and self.corner_margin >= 0):
+            raise ValueError(f"MapConfig.corner_margin must be >= 0 m, got {self.corner_margin}")
+        if not (math.isfinite(self.free_weight) and self.free_weight >= 0):
+            raise ValueError(f"MapConfig.free_weight must be >= 0, got {self.free_weight}")
+        if self.max_range is not None and not self.max_range > 0:
+            raise ValueError(f"MapConfig.max_range must be positive or None, got {self.max_range}")
 
 
 class NoPath(nx.NetworkXNoPath):
@@ -161,6 +185,7 @@ class KnownMap:
             )
         self.graph: nx.Graph = nx.grid_2d_graph(self.size, self.size)
         self._votes = np.zeros((self.size, self.size), dtype=np.int64)
+        self._free = np.zeros((self.size, self.size), dtype=np.int64)
         self._blocked = np.zeros((self.size, self.size), dtype=bool)
         self._never = np.zeros((self.size, self.size), dtype=bool)  # protected or visited
         self._blocked_set: frozenset[Cell] = frozenset()
@@ -251,28 +276,57 @@ class KnownMap:
             # itself would carry hits near a face's end into the free neighbour cell.
             inv = 1.0 / self.cell_size
             u, v = hx * inv, hy * inv
-            on_vertical = np.abs(u - np.round(u)) <= np.abs(v - np.round(v))
+            du, dv = np.abs(u - np.round(u)), np.abs(v - np.round(v))
+            on_vertical = du <= dv
             push = self.config.hit_push * inv
             i = np.floor(u + np.where(on_vertical, np.sign(hx - ox) * push, 0.0))
             j = np.floor(v + np.where(on_vertical, 0.0, np.sign(hy - oy) * push))
-            inside = (i >= 0) & (i < self.size) & (j >= 0) & (j < self.size)
+            margin = self.config.corner_margin * inv
+            usable = (du > margin) | (dv > margin)
+            if self.config.max_range is not None:
+                usable &= np.hypot(hx - ox, hy - oy) <= self.config.max_range
+            inside = usable & (i >= 0) & (i < self.size) & (j >= 0) & (j < self.size)
             flat = i[inside].astype(np.intp) * self.size + j[inside].astype(np.intp)
             # bincount is np.add.at's result (a count per cell), several times faster.
             scan = np.bincount(flat, minlength=self.size * self.size).reshape(self._votes.shape)
+            free = self._pass_throughs(ox, oy, hx[usable], hy[usable])
         else:
             scan = np.zeros_like(self._votes)
+            free = np.zeros_like(self._free)
         if self.config.accumulate:
             self._votes += scan
+            self._free += free
         else:
             self._votes[...] = scan
+            self._free[...] = free
         self._votes[self._never] = 0
         if robot_in:
             self._votes[robot_cell] = 0
 
         candidates = (self._votes >= self.config.vote_threshold) & ~self._blocked
+        if self.config.free_weight > 0:
+            candidates &= self._votes > self.config.free_weight * self._free
         if not candidates.any():
             return set()
         return self._block(zip(*np.nonzero(candidates), strict=True))
+
+    def _pass_throughs(self, ox: float, oy: float, hx: np.ndarray, hy: np.ndarray) -> np.ndarray:
+        """Per cell, the samples (every third of a cell) of rays that crossed it before a hit."""
+        if self.config.free_weight == 0 or hx.size == 0:
+            return np.zeros_like(self._free)
+        dx, dy = hx - ox, hy - oy
+        r = np.hypot(dx, dy)
+        step = self.cell_size / 3
+        # Stop well short of the hit so that the face's own cell is not counted as crossed.
+        reach = r - 2 * self.config.hit_push
+        t = np.arange(1, int(np.ceil(r.max() / step)) + 1) * step
+        along = t[None, :] < reach[:, None]
+        scale = np.divide(1.0, r, out=np.zeros_like(r), where=r > 0)[:, None] * t[None, :]
+        i = np.floor((ox + dx[:, None] * scale)[along] / self.cell_size).astype(np.intp)
+        j = np.floor((oy + dy[:, None] * scale)[along] / self.cell_size).astype(np.intp)
+        ok = (i >= 0) & (i < self.size) & (j >= 0) & (j < self.size)
+        flat = i[ok] * self.size + j[ok]
+        return np.bincount(flat, minlength=self.size * self.size).reshape(self._free.shape)
 
     def block(self, cells: Iterable[Cell]) -> set[Cell]:
         """Mark cells blocked by hand (tests, lessons); returns the newly blocked ones.

@@ -224,6 +224,9 @@ def _result(world, sim, nav, rows, references, cte, dt, wall, physics) -> Missio
     ]
     events = sorted(nav.events + collisions, key=lambda e: e.t)
     goal_reached = bool(nav.reached) and nav.reached[-1] == world.goal
+    # Judged against the ground truth: a waypoint skipped as "unreachable" that was in fact
+    # reachable (a falsely blocked cell) is a failure, not an excuse.
+    missed = set(world.waypoints) - set(world.unreachable()) - set(nav.reached)
     ticks = len(data)
     metrics = Metrics(
         cte_rms=rms(np.asarray(cte)),
@@ -237,7 +240,7 @@ def _result(world, sim, nav, rows, references, cte, dt, wall, physics) -> Missio
         collisions=len(collisions),
         reached=list(nav.reached),
         unreachable=list(nav.unreachable),
-        success=goal_reached and not collisions,
+        success=goal_reached and not collisions and not missed,
     )
     times = {**vars(nav.times), "physics": physics, "wall": wall, "ticks": float(ticks)}
     return MissionResult(

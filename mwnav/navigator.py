@@ -69,6 +69,11 @@ class NavigatorConfig:
         Recovery: drive backwards at ``backoff_speed`` (m/s, negative) for ``backoff_time`` s.
     max_fallbacks : int
         Consecutive solver failures served from the shifted previous plan before stopping.
+    gps_gain, imu_gain : float
+        Complementary filter of the pose estimate: each tick the pose is predicted from the last
+        command (dead reckoning), then moved this fraction of the way towards the GPS position
+        and the IMU yaw. 1 trusts the sensors fully (right for noise-free readings); with noisy
+        ones, about 0.3 averages the noise down at the price of a small lag.
     """
 
     reach_tolerance: float = 0.25
@@ -82,8 +87,15 @@ class NavigatorConfig:
     backoff_time: float = 1.0
     backoff_speed: float = -0.2
     max_fallbacks: int = 3
+    gps_gain: float = 1.0
+    imu_gain: float = 1.0
 
     def __post_init__(self) -> None:
+        for name in ("gps_gain", "imu_gain"):
+            if not 0 < getattr(self, name) <= 1:
+                raise ValueError(
+                    f"NavigatorConfig.{name} must be in (0, 1], got {getattr(self, name)}"
+                )
         positive = ("reach_tolerance", "cruise_speed", "stuck_time", "stuck_distance")
         for name in positive + ("backoff_time",):
             if not getattr(self, name) > 0:
@@ -188,18 +200,20 @@ class Navigator:
 
     # --- estimation ---------------------------------------------------------------------------
     def estimate_pose(self, observation, dt: float) -> np.ndarray:
-        """Pose from GPS and IMU; dead reckoning on the last command when a reading is missing."""
+        """Pose from GPS and IMU, fused with dead reckoning on the last command.
+
+        A missing reading (a dropout) leaves the dead-reckoned value; see ``gps_gain``.
+        """
         x, y, yaw = self._pose
         v, w = self._last_command
+        yaw = yaw + w * dt
+        x, y = x + v * dt * math.cos(yaw - w * dt / 2), y + v * dt * math.sin(yaw - w * dt / 2)
         if observation.imu_yaw is not None:
-            yaw = float(observation.imu_yaw)
-        else:
-            yaw = float(wrap_to_pi(yaw + w * dt))
+            yaw += self.config.imu_gain * float(wrap_to_pi(observation.imu_yaw - yaw))
         if observation.gps is not None:
-            x, y = map(float, observation.gps)
-        else:
-            x, y = x + v * dt * math.cos(yaw), y + v * dt * math.sin(yaw)
-        self._pose = np.array([x, y, yaw])
+            gx, gy = map(float, observation.gps)
+            x, y = x + self.config.gps_gain * (gx - x), y + self.config.gps_gain * (gy - y)
+        self._pose = np.array([x, y, float(wrap_to_pi(yaw))])
         return self._pose
 
     # --- one tick ---------------------------------------------------------------------------

@@ -49,7 +49,7 @@ def test_blocks_only_cells_with_enough_votes():
 
 def test_without_push_face_hits_land_in_the_free_cell():
     # Why hit_push exists: points on x = 3 - 1e-12 (a ray caster's rounding) floor into cell 2.
-    m = KnownMap(10, config=MapConfig(hit_push=0.0))
+    m = KnownMap(10, config=MapConfig(hit_push=0.0, free_weight=0.0))
     hx, hy = face_hits(5, x=3.0 - 1e-12)
     assert m.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == {(2, 2)}
     pushed = KnownMap(10)
@@ -216,3 +216,30 @@ def test_scan_of_a_real_obstacle_from_a_ray_fan():
     m = KnownMap(10)
     assert m.add_scan(origin, xs, ys, robot_cell=(2, 5)) == {(5, 5)}
     assert m.dropped == int((~hit).sum())
+
+
+def test_free_space_evidence_keeps_a_crossed_cell_free():
+    # Many rays cross cell (2, 2) on their way to the face of (3, 2); a few misplaced hits in
+    # (2, 2) (a pose error shifts every hit) must not block it.
+    m = KnownMap(10)
+    assert m.add_scan(ORIGIN, *face_hits(40), robot_cell=(1, 2)) == {(3, 2)}
+    stray_x, stray_y = np.full(5, 2.5), np.linspace(2.2, 2.8, 5)
+    assert m.add_scan(ORIGIN, stray_x, stray_y, robot_cell=(1, 2)) == set()
+    assert m.votes[2, 2] == 5 and not m.is_blocked((2, 2))
+    # The paper's rule (votes only) blocks it.
+    paper = KnownMap(10, config=MapConfig(free_weight=0.0))
+    paper.add_scan(ORIGIN, *face_hits(40), robot_cell=(1, 2))
+    assert paper.add_scan(ORIGIN, stray_x, stray_y, robot_cell=(1, 2)) == {(2, 2)}
+
+
+def test_hits_at_corners_and_beyond_max_range_do_not_vote():
+    m = KnownMap(10, config=MapConfig(max_range=3.0))
+    corner = (np.full(5, 3.0 + 1e-3), np.full(5, 3.0 - 1e-3))  # where two faces meet
+    assert m.add_scan((1.5, 1.5), *corner, robot_cell=(1, 1)) == set()
+    far = (np.full(5, 6.0), np.linspace(1.2, 1.8, 5))  # 4.5 m away
+    assert m.add_scan((1.5, 1.5), *far, robot_cell=(1, 1)) == set()
+    assert m.votes.sum() == 0
+    with pytest.raises(ValueError, match="free_weight"):
+        MapConfig(free_weight=-1)
+    with pytest.raises(ValueError, match="max_range"):
+        MapConfig(max_range=0.0)
