@@ -1,9 +1,12 @@
 """The paper's experiments (Section V): Table I, Table II, Fig. 6 and Fig. 7, and their runner.
 
 Each experiment is a module with ``main(argv) -> int`` (the ``mwnav table1|table2|fig6|fig7``
-commands), a ``make_tasks`` that lists its independent tasks, a module-level ``run_task`` and an
-``aggregate`` that turns the per-task rows into the table. :mod:`mwnav.experiments.runner` runs
-the tasks on local processes or a Dask cluster and resumes an interrupted run;
+commands), a ``make_tasks`` that lists its independent tasks, a module-level ``run_task``, an
+``aggregate`` that turns the per-task rows into the table, and its ``markdown`` and ``plot``.
+Every ``main`` reads the same: parse the options, build the tasks, and hand them to
+:func:`mwnav.experiments.command.run_experiment` (run, aggregate, write, record).
+:mod:`mwnav.experiments.runner` runs the tasks on local processes or a Dask cluster and resumes
+an interrupted run; :mod:`mwnav.experiments.report` writes the CSV, markdown and figures;
 :mod:`mwnav.experiments.paper` holds the published numbers printed beside ours.
 """
 

@@ -10,29 +10,27 @@ gamma = 1 (the whole space, i.e. best_cost), as the paper's dotted lines show.
 from __future__ import annotations
 
 import argparse
-import sys
-import time
 from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from mwnav.experiments import paper
-from mwnav.experiments.runner import (
-    Task,
+from mwnav.experiments.command import (
+    GAMMAS,
     add_run_arguments,
-    check_run_arguments,
-    markdown_table,
-    record_run,
-    run_tasks,
-    world_seeds,
-    write_csv,
+    add_sweep_arguments,
+    parse_args,
+    run_experiment,
+    sweep_tasks,
 )
-from mwnav.experiments.table2 import TOL, run_task
+from mwnav.experiments.report import cost_note, markdown_report, plot_against_gamma
+from mwnav.experiments.runner import Task
+from mwnav.experiments.table2 import TOL, optima, ordering_task, run_task
 
 __all__ = ["main", "build_parser", "make_tasks", "aggregate", "GAMMAS"]
 
-GAMMAS = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)
 EXPERIMENT = "fig6"
 
 
@@ -48,26 +46,18 @@ def make_tasks(
     tasks = []
     for n in waypoints:
         for seed in seeds:
-            tasks.append(Task.make(EXPERIMENT, seed, method="exact", n=n, gamma=0.0, cost=cost))
-            for gamma in gammas:
-                for r in range(repeats):
-                    tasks.append(
-                        Task.make(
-                            EXPERIMENT,
-                            seed,
-                            repeat=r,
-                            method="probabilistic",
-                            n=n,
-                            gamma=float(gamma),
-                            cost=cost,
-                        )
-                    )
+            tasks.append(ordering_task(EXPERIMENT, seed, "exact", n, cost=cost))
+            tasks += [
+                ordering_task(EXPERIMENT, seed, "probabilistic", n, gamma=g, repeat=r, cost=cost)
+                for g in gammas
+                for r in range(repeats)
+            ]
     return tasks
 
 
 def aggregate(rows: Sequence[dict]) -> list[dict]:
     """Per N and gamma: accuracy (%), examined and time relative to gamma = 1 (%)."""
-    best = {(r["n"], r["world_seed"]): r["tour_cost"] for r in rows if r["method"] == "exact"}
+    best = optima(rows)
     prob = [r for r in rows if r["method"] == "probabilistic"]
     out = []
     for n in sorted({r["n"] for r in prob}):
@@ -124,7 +114,7 @@ def markdown(table: Sequence[dict], *, cost: str = "euclidean") -> str:
         "Accuracy: share of runs whose cost equals the optimum (exact's) within "
         f"{TOL:g}; examined and time are relative to gamma = 1 (the whole space).",
         "N counts the start and the goal (N - 2 intermediate waypoints), as in Table II.",
-        f"{cost.capitalize()} costs" + (" (the paper's)." if cost == "euclidean" else "."),
+        cost_note(cost),
     ]
     for n, (gamma, acc) in paper.FIG6_CLAIMS.items():
         near = min((g for (m, g) in by if m == n), key=lambda g: abs(g - gamma), default=None)
@@ -136,96 +126,41 @@ def markdown(table: Sequence[dict], *, cost: str = "euclidean") -> str:
         notes.append(f"Paper (Sec. VI): about {acc:.0f} % at N = {n}, gamma = {gamma:.2g}; {ours}.")
     runs = table[0]["runs"] if table else 0
     notes.append(f"{runs} runs per (N, gamma) (worlds x repeats).")
-    title = "# Fig. 6: probabilistic accuracy and relative computation against gamma\n\n"
-    return title + markdown_table(header, body) + "\n\n" + "\n".join(f"- {t}" for t in notes) + "\n"
+    title = "Fig. 6: probabilistic accuracy and relative computation against gamma"
+    return markdown_report(title, header, body, notes)
 
 
 def plot(table: Sequence[dict], path: Path) -> Path:
     """Accuracy (solid) and relative examined orders (dotted) against gamma, a colour per N."""
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(6.5, 4.5), layout="constrained")
-    ax = fig.subplots()
-    for k, n in enumerate(sorted({r["waypoints"] for r in table})):
-        rows = sorted((r for r in table if r["waypoints"] == n), key=lambda r: r["gamma"])
-        g = [r["gamma"] for r in rows]
-        ax.plot(g, [r["accuracy_pct"] for r in rows], "o-", color=f"C{k}", label=f"N = {n}")
-        ax.plot(g, [r["relative_examined_pct"] for r in rows], ":", color=f"C{k}")
-    ax.set(
+    return plot_against_gamma(
+        table,
+        path,
+        solid="accuracy_pct",
+        dotted="relative_examined_pct",
         xlabel="gamma (search-space limiting factor)",
         ylabel="%",
         ylim=(-5, 105),
         title="accuracy (solid) and computation relative to gamma = 1 (dotted)",
     )
-    ax.legend()
-    fig.savefig(path, dpi=110)
-    return path
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The options of ``mwnav fig6``."""
     p = argparse.ArgumentParser(prog="mwnav fig6", description=__doc__.split("\n")[0])
-    p.add_argument(
-        "--waypoints",
-        type=int,
-        nargs="+",
-        default=[8, 9, 10, 11, 12],
-        help="numbers of waypoints N, start and goal included (default 8-12)",
+    add_sweep_arguments(
+        p,
+        gammas_help="gamma values; 1 is always added as the reference",
+        repeats=10,
+        repeats_help="probabilistic runs per world (10)",
     )
-    p.add_argument(
-        "--gammas",
-        type=float,
-        nargs="+",
-        default=list(GAMMAS),
-        help="gamma values; 1 is always added as the reference",
-    )
-    p.add_argument("--repeats", type=int, default=10, help="probabilistic runs per world (10)")
-    p.add_argument(
-        "--cost",
-        choices=("euclidean", "manhattan"),
-        default="euclidean",
-        help="distance between waypoints (default euclidean, the paper's)",
-    )
-    add_run_arguments(p, worlds=10, out="results/fig6")
-    return p
+    return add_run_arguments(p, worlds=10, out="results/fig6")
 
 
 def main(argv: list[str] | None = None) -> int:
     """``mwnav fig6``: run (or resume), then write tasks.csv, fig6.csv, fig6.md, fig6.png."""
     parser = build_parser()
-    args = parser.parse_args(argv)
-    check_run_arguments(args, parser)
-    if min(args.gammas) < 1 or args.repeats < 1 or min(args.waypoints) < 3:
-        parser.error("--gammas must be >= 1, --repeats >= 1 and every --waypoints >= 3")
-    tic = time.perf_counter()
-    gammas = sorted({1.0, *map(float, args.gammas)})
-    tasks = make_tasks(
-        sorted(set(args.waypoints)),
-        list(world_seeds(args)),
-        gammas=gammas,
-        repeats=args.repeats,
-        cost=args.cost,
+    args = parse_args(parser, argv)
+    tasks = sweep_tasks(make_tasks, args, parser)
+    return run_experiment(
+        EXPERIMENT, args, argv, tasks, run_task, aggregate, partial(markdown, cost=args.cost), plot
     )
-    report = run_tasks(
-        tasks,
-        run_task,
-        args.out / "tasks.csv",
-        jobs=args.jobs,
-        scheduler=args.scheduler,
-        desc="fig6",
-    )
-    table = aggregate(report.rows)
-    write_csv(args.out / "fig6.csv", table)
-    text = markdown(table, cost=args.cost)
-    (args.out / "fig6.md").write_text(text)
-    plot(table, args.out / "fig6.png")
-    print(text)
-    wall = time.perf_counter() - tic
-    record_run(
-        args.out, "mwnav fig6 " + " ".join(sys.argv[1:] if argv is None else argv), report, wall
-    )
-    print(
-        f"{report.computed} tasks run, {report.skipped} resumed from {report.path}; "
-        f"wall time {wall:.1f} s"
-    )
-    return 0

@@ -16,31 +16,29 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
 from collections.abc import Sequence
 from fractions import Fraction
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from mwnav import ordering
-from mwnav.experiments.runner import (
-    Task,
+from mwnav.experiments.command import (
     add_run_arguments,
-    check_run_arguments,
-    markdown_table,
-    record_run,
-    run_tasks,
-    world_seeds,
-    write_csv,
+    add_sweep_arguments,
+    parse_args,
+    run_experiment,
+    sweep_tasks,
 )
+from mwnav.experiments.report import cost_note, markdown_report, plot_against_gamma
+from mwnav.experiments.runner import Task
 from mwnav.experiments.table2 import TOL, instance
 
 __all__ = ["main", "build_parser", "count_optimal", "make_tasks", "run_task", "aggregate"]
 
 EXPERIMENT = "fig7"
-GAMMAS = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)
 
 
 def _matrix(nodes: list, cost: str) -> np.ndarray:
@@ -208,98 +206,43 @@ def markdown(table: Sequence[dict], *, cost: str = "euclidean") -> str:
         "method's accuracy (compare Fig. 6 and Table II).",
         "N counts the start and the goal (N - 2 intermediate waypoints), as in Table II. The paper "
         "gives Fig. 7 only as a plot, so there are no numbers to set beside these.",
-        f"{cost.capitalize()} costs" + (" (the paper's)." if cost == "euclidean" else "."),
+        cost_note(cost),
     ]
-    title = "# Fig. 7: optimal-cost orders inside the reduced search space\n\n"
-    return title + markdown_table(header, body) + "\n\n" + "\n".join(f"- {t}" for t in notes) + "\n"
+    title = "Fig. 7: optimal-cost orders inside the reduced search space"
+    return markdown_report(title, header, body, notes)
 
 
 def plot(table: Sequence[dict], path: Path) -> Path:
     """Mean optimal orders in the sample against gamma, a colour per N (log scale)."""
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(6.5, 4.5), layout="constrained")
-    ax = fig.subplots()
-    for k, n in enumerate(sorted({r["waypoints"] for r in table})):
-        rows = sorted((r for r in table if r["waypoints"] == n), key=lambda r: r["gamma"])
-        g = [r["gamma"] for r in rows]
-        ax.plot(g, [r["mean_optimal"] for r in rows], "o-", color=f"C{k}", label=f"N = {n}")
-        ax.plot(g, [r["expected_optimal"] for r in rows], ":", color=f"C{k}")
-    ax.set(
+    return plot_against_gamma(
+        table,
+        path,
+        solid="mean_optimal",
+        dotted="expected_optimal",
         xlabel="gamma",
         ylabel="optimal orders in the sample",
         yscale="log",
         title="mean (solid) and expected (dotted) optimal orders examined",
     )
-    ax.legend()
-    fig.savefig(path, dpi=110)
-    return path
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The options of ``mwnav fig7``."""
     p = argparse.ArgumentParser(prog="mwnav fig7", description=__doc__.split("\n")[0])
-    p.add_argument(
-        "--waypoints",
-        type=int,
-        nargs="+",
-        default=[8, 9, 10, 11, 12],
-        help="numbers of waypoints N, start and goal included (default 8-12)",
+    add_sweep_arguments(
+        p,
+        gammas_help="gamma values; 1 (the whole space) is always added",
+        repeats=4,
+        repeats_help="samples per world and gamma (4)",
     )
-    p.add_argument(
-        "--gammas",
-        type=float,
-        nargs="+",
-        default=list(GAMMAS),
-        help="gamma values; 1 (the whole space) is always added",
-    )
-    p.add_argument("--repeats", type=int, default=4, help="samples per world and gamma (4)")
-    p.add_argument(
-        "--cost",
-        choices=("euclidean", "manhattan"),
-        default="euclidean",
-        help="distance between waypoints (default euclidean, the paper's)",
-    )
-    add_run_arguments(p, worlds=10, out="results/fig7")
-    return p
+    return add_run_arguments(p, worlds=10, out="results/fig7")
 
 
 def main(argv: list[str] | None = None) -> int:
     """``mwnav fig7``: run (or resume), then write tasks.csv, fig7.csv, fig7.md, fig7.png."""
     parser = build_parser()
-    args = parser.parse_args(argv)
-    check_run_arguments(args, parser)
-    if min(args.gammas) < 1 or args.repeats < 1 or min(args.waypoints) < 3:
-        parser.error("--gammas must be >= 1, --repeats >= 1 and every --waypoints >= 3")
-    tic = time.perf_counter()
-    gammas = sorted({1.0, *map(float, args.gammas)})
-    tasks = make_tasks(
-        sorted(set(args.waypoints)),
-        list(world_seeds(args)),
-        gammas=gammas,
-        repeats=args.repeats,
-        cost=args.cost,
+    args = parse_args(parser, argv)
+    tasks = sweep_tasks(make_tasks, args, parser)
+    return run_experiment(
+        EXPERIMENT, args, argv, tasks, run_task, aggregate, partial(markdown, cost=args.cost), plot
     )
-    report = run_tasks(
-        tasks,
-        run_task,
-        args.out / "tasks.csv",
-        jobs=args.jobs,
-        scheduler=args.scheduler,
-        desc="fig7",
-    )
-    table = aggregate(report.rows)
-    write_csv(args.out / "fig7.csv", table)
-    text = markdown(table, cost=args.cost)
-    (args.out / "fig7.md").write_text(text)
-    plot(table, args.out / "fig7.png")
-    print(text)
-    wall = time.perf_counter() - tic
-    record_run(
-        args.out, "mwnav fig7 " + " ".join(sys.argv[1:] if argv is None else argv), report, wall
-    )
-    print(
-        f"{report.computed} tasks run, {report.skipped} resumed from {report.path}; "
-        f"wall time {wall:.1f} s"
-    )
-    return 0

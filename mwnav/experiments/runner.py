@@ -13,17 +13,12 @@ Results are identical however the tasks run because each task draws its randomne
 
 from __future__ import annotations
 
-import argparse
 import csv
-import datetime
 import hashlib
-import json
 import os
-import platform
-import subprocess
 import sys
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -32,18 +27,16 @@ from typing import Any
 
 import numpy as np
 
+from mwnav.experiments.report import markdown_table, write_csv  # moved; still importable here
+
 __all__ = [
     "Task",
     "RunReport",
     "ResultsMismatch",
     "run_tasks",
-    "add_run_arguments",
     "quiet",
-    "check_run_arguments",
-    "world_seeds",
     "markdown_table",
     "write_csv",
-    "record_run",
 ]
 
 Scalar = int | float | str | bool
@@ -325,120 +318,3 @@ def run_tasks(
         path=path,
         columns=header,
     )
-
-
-def add_run_arguments(
-    parser: argparse.ArgumentParser, *, worlds: int, out: str
-) -> argparse.ArgumentParser:
-    """Add the options every experiment shares: worlds, seed, jobs, scheduler, out."""
-    parser.add_argument(
-        "--worlds", type=int, default=worlds, help=f"random worlds (default {worlds})"
-    )
-    parser.add_argument(
-        "--seed", type=int, default=0, help="first world seed (worlds are S, S+1, ...)"
-    )
-    parser.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
-    parser.add_argument(
-        "--scheduler", help="run on a Dask cluster at this address (tcp://host:port)"
-    )
-    parser.add_argument(
-        "--out", type=Path, default=Path(out), help=f"output folder (default {out})"
-    )
-    return parser
-
-
-def check_run_arguments(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
-    """Reject bad shared options with argparse's usage message (exit code 2)."""
-    if args.worlds < 1:
-        parser.error(f"--worlds must be >= 1, got {args.worlds}")
-    if args.seed < 0:
-        parser.error(f"--seed must be >= 0, got {args.seed}")
-    if args.jobs < 1:
-        parser.error(f"--jobs must be >= 1, got {args.jobs}")
-
-
-def world_seeds(args: argparse.Namespace) -> Iterable[int]:
-    """The world seeds of a run: ``--seed``, ``--seed + 1``, ... (``--worlds`` of them)."""
-    return range(args.seed, args.seed + args.worlds)
-
-
-def markdown_table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
-    """A GitHub markdown table.
-
-    Examples
-    --------
-    >>> from mwnav.experiments.runner import markdown_table
-    >>> print(markdown_table(["n", "acc"], [[8, "100 %"]]))
-    | n | acc |
-    |---|---|
-    | 8 | 100 % |
-    """
-    lines = ["| " + " | ".join(map(str, header)) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(map(str, row)) + " |" for row in rows]
-    return "\n".join(lines)
-
-
-def write_csv(path: str | os.PathLike[str], rows: Sequence[dict[str, Any]]) -> Path:
-    """Write dictionaries with the same keys as a CSV file (the aggregate tables)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else [])
-        writer.writeheader()
-        writer.writerows(rows)
-    return path
-
-
-def _git(*args: str) -> str:
-    try:
-        done = subprocess.run(
-            ["git", *args], capture_output=True, text=True, timeout=10, cwd=Path(__file__).parent
-        )
-    except (OSError, subprocess.SubprocessError):
-        return ""
-    return done.stdout.rstrip() if done.returncode == 0 else ""  # porcelain lines start with " "
-
-
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wall: float) -> dict:
-    """Append this run's provenance to ``out/runs.jsonl`` and warn if the code has moved on.
-
-    A resumed run reuses rows computed by earlier runs; when those ran at another commit (or
-    with uncommitted changes), their rows may differ from what this code would compute, so a
-    note on stderr says to delete the folder to recompute.
-    """
-    path = Path(out) / "runs.jsonl"
-    earlier = [json.loads(x) for x in path.read_text().splitlines() if x] if path.exists() else []
-    dirty = _git("status", "--porcelain", "--", ":/mwnav").splitlines()
-    entry = {
-        "command": command,
-        "commit": _git("rev-parse", "--short", "HEAD"),
-        "uncommitted": sorted(x[3:] for x in dirty),
-        "finished": datetime.datetime.now().isoformat(timespec="seconds"),
-        "machine": f"{_cpu()}, {os.cpu_count()} CPUs, {platform.system()}",
-        "python": platform.python_version(),
-        "computed": report.computed,
-        "resumed": report.skipped,
-        "wall_s": round(wall, 1),
-    }
-    stale = {(e["commit"], tuple(e["uncommitted"])) for e in earlier if e["computed"]}
-    stale.discard((entry["commit"], tuple(entry["uncommitted"])))
-    if report.skipped and stale:
-        print(
-            f"note: {report.skipped} rows were computed by runs at other code versions "
-            f"{sorted(c for c, _ in stale)} (now {entry['commit']}); delete {Path(out)} to "
-            "recompute them with this code",
-            file=sys.stderr,
-        )
-    with path.open("a") as f:
-        f.write(json.dumps(entry) + "\n")
-    return entry

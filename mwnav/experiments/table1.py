@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -20,16 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from mwnav.experiments import paper
-from mwnav.experiments.runner import (
-    Task,
-    add_run_arguments,
-    check_run_arguments,
-    markdown_table,
-    record_run,
-    run_tasks,
-    world_seeds,
-    write_csv,
-)
+from mwnav.experiments.command import add_run_arguments, parse_args, run_experiment, world_seeds
+from mwnav.experiments.report import markdown_report, saved_figure
+from mwnav.experiments.runner import Task
 
 __all__ = ["main", "build_parser", "make_tasks", "run_task", "aggregate", "COMBINATIONS", "check"]
 
@@ -47,6 +39,11 @@ _MEANS = (
     "control_hz",
     "realtime_factor",
 )
+
+
+def _combo(row: dict) -> tuple[bool, bool, bool]:
+    """A row's feature combination, the key of :data:`COMBINATIONS` and ``paper.TABLE1``."""
+    return row["adaptive_resolution"], row["turn_correction"], row["adaptive_weights"]
 
 
 def _features(task: Task):
@@ -114,11 +111,7 @@ def aggregate(rows: Sequence[dict]) -> list[dict]:
     """Per combination: mean metrics over the worlds, collisions, success rate (%)."""
     out = []
     for combo in COMBINATIONS:
-        mine = [
-            r
-            for r in rows
-            if (r["adaptive_resolution"], r["turn_correction"], r["adaptive_weights"]) == combo
-        ]
+        mine = [r for r in rows if _combo(r) == combo]
         if not mine:
             continue
         ar, tc, aw = combo
@@ -134,7 +127,7 @@ def aggregate(rows: Sequence[dict]) -> list[dict]:
 
 def check(table: Sequence[dict]) -> tuple[bool, str]:
     """Is the full-feature row no worse than the no-feature row in CTE and angular jerk?"""
-    by = {(r["adaptive_resolution"], r["turn_correction"], r["adaptive_weights"]): r for r in table}
+    by = {_combo(r): r for r in table}
     full, none = by.get((True, True, True)), by.get((False, False, False))
     if not (full and none):
         return False, "check: needs both the all-features and the no-features rows"
@@ -172,7 +165,7 @@ def markdown(table: Sequence[dict], *, note: str = "") -> str:
     ]
     body = []
     for r in table:
-        combo = (r["adaptive_resolution"], r["turn_correction"], r["adaptive_weights"])
+        combo = _combo(r)
         p = paper.TABLE1[combo]
         body.append(
             [
@@ -207,25 +200,14 @@ def markdown(table: Sequence[dict], *, note: str = "") -> str:
     ]
     if note:
         notes.append(note)
-    title = "# Table I: adaptive resolution, turn correction and adaptive weights\n\n"
-    return title + markdown_table(header, body) + "\n\n" + "\n".join(f"- {t}" for t in notes) + "\n"
+    title = "Table I: adaptive resolution, turn correction and adaptive weights"
+    return markdown_report(title, header, body, notes)
 
 
 def plot(table: Sequence[dict], path: Path) -> Path:
     """Four panels (CTE, the two eq. 15-16 jerks, traversal time): ours and the paper's bars."""
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(12, 6), layout="constrained")
-    axes = fig.subplots(2, 2).ravel()
-    labels = [
-        "".join(
-            "RTW"[k] if c else "-"
-            for k, c in enumerate(
-                (r["adaptive_resolution"], r["turn_correction"], r["adaptive_weights"])
-            )
-        )
-        for r in table
-    ]
+    combos = [_combo(r) for r in table]
+    labels = ["".join("RTW"[k] if c else "-" for k, c in enumerate(combo)) for combo in combos]
     x = np.arange(len(table))
     panels = (
         ("cte_rms", "cte", "RMS CTE (m)"),
@@ -233,16 +215,14 @@ def plot(table: Sequence[dict], path: Path) -> Path:
         ("jerk_angular", "jerk_angular", "angular jerk eq. 15"),
         ("traversal_time", "traversal_time", "traversal time (s)"),
     )
-    for ax, (ours, theirs, title) in zip(axes, panels, strict=True):
-        combos = [
-            (r["adaptive_resolution"], r["turn_correction"], r["adaptive_weights"]) for r in table
-        ]
-        ax.bar(x - 0.2, [r[ours] for r in table], 0.4, label="ours")
-        ax.bar(x + 0.2, [getattr(paper.TABLE1[c], theirs) for c in combos], 0.4, label="paper")
-        ax.set(title=title, xticks=x, xticklabels=labels)
-    axes[0].legend()
-    fig.suptitle("Table I (R: adaptive resolution, T: turn correction, W: adaptive weights)")
-    fig.savefig(path, dpi=110)
+    with saved_figure(path, figsize=(12, 6)) as fig:
+        axes = fig.subplots(2, 2).ravel()
+        for ax, (ours, theirs, title) in zip(axes, panels, strict=True):
+            ax.bar(x - 0.2, [r[ours] for r in table], 0.4, label="ours")
+            ax.bar(x + 0.2, [getattr(paper.TABLE1[c], theirs) for c in combos], 0.4, label="paper")
+            ax.set(title=title, xticks=x, xticklabels=labels)
+        axes[0].legend()
+        fig.suptitle("Table I (R: adaptive resolution, T: turn correction, W: adaptive weights)")
     return path
 
 
@@ -252,41 +232,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", default="exact", help="next-waypoint method (default exact)")
     p.add_argument("--max-time", type=float, default=600.0, help="simulated seconds per mission")
     p.add_argument("--solver", default="ipopt", help="MPC solver: ipopt (the paper's), fatrop, rti")
-    add_run_arguments(p, worlds=10, out="results/table1")
-    return p
+    return add_run_arguments(p, worlds=10, out="results/table1")
 
 
 def main(argv: list[str] | None = None) -> int:
     """``mwnav table1``: run (or resume); write tasks.csv, table1.csv, table1.md, table1.png."""
     parser = build_parser()
-    args = parser.parse_args(argv)
-    check_run_arguments(args, parser)
+    args = parse_args(parser, argv)
     if not args.max_time > 0:
         parser.error(f"--max-time must be positive, got {args.max_time}")
-    tic = time.perf_counter()
     tasks = make_tasks(
         list(world_seeds(args)), method=args.method, max_time=args.max_time, solver=args.solver
     )
-    report = run_tasks(
-        tasks,
-        run_task,
-        args.out / "tasks.csv",
-        jobs=args.jobs,
-        scheduler=args.scheduler,
-        desc="table1",
+    return run_experiment(
+        EXPERIMENT, args, argv, tasks, run_task, aggregate, markdown, plot, unit="missions"
     )
-    table = aggregate(report.rows)
-    write_csv(args.out / "table1.csv", table)
-    text = markdown(table)
-    (args.out / "table1.md").write_text(text)
-    plot(table, args.out / "table1.png")
-    print(text)
-    wall = time.perf_counter() - tic
-    record_run(
-        args.out, "mwnav table1 " + " ".join(sys.argv[1:] if argv is None else argv), report, wall
-    )
-    print(
-        f"{report.computed} missions run, {report.skipped} resumed from {report.path}; "
-        f"wall time {wall:.1f} s"
-    )
-    return 0

@@ -30,27 +30,38 @@ enumerates 10! orders. best_cost itself can be timed on fewer worlds at large N
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from mwnav.experiments import paper
-from mwnav.experiments.runner import (
-    Task,
+from mwnav.experiments.command import (
+    add_cost_argument,
     add_run_arguments,
-    check_run_arguments,
-    markdown_table,
-    record_run,
-    run_tasks,
+    add_waypoints_argument,
+    parse_args,
+    run_experiment,
     world_seeds,
-    write_csv,
 )
+from mwnav.experiments.report import cost_note, markdown_report, saved_figure
+from mwnav.experiments.runner import Task
 from mwnav.world import GridWorld
 
-__all__ = ["main", "build_parser", "make_tasks", "run_task", "aggregate", "TOL", "METHODS"]
+__all__ = [
+    "main",
+    "build_parser",
+    "make_tasks",
+    "run_task",
+    "aggregate",
+    "instance",
+    "ordering_task",
+    "optima",
+    "TOL",
+    "METHODS",
+]
 
 TOL = 1e-9  # costs "equal" within this (sums of square roots differ in the last bits)
 METHODS = ("best_cost", "probabilistic", "greedy", "exact")
@@ -125,6 +136,34 @@ def solve(
     return _timed(call, min_time, warm=method != "probabilistic")
 
 
+def ordering_task(
+    experiment: str,
+    seed: int,
+    method: str,
+    n: int,
+    *,
+    gamma: float = 0.0,
+    repeat: int = 0,
+    cost: str = "euclidean",
+) -> Task:
+    """One call of an ordering method, as :func:`run_task` reads it (gamma 0: not applicable).
+
+    Examples
+    --------
+    >>> from mwnav.experiments.table2 import ordering_task
+    >>> ordering_task("table2", 3, "probabilistic", 8, gamma=2, repeat=1).key
+    'table2|world=3|repeat=1|cost=euclidean|gamma=2.0|method=probabilistic|n=8'
+    """
+    return Task.make(
+        experiment, seed, repeat=repeat, method=method, n=n, gamma=float(gamma), cost=cost
+    )
+
+
+def optima(rows: Sequence[dict]) -> dict[tuple[int, int], float]:
+    """Exact's tour cost (the optimum) by ``(n, world_seed)``, from the rows of exact's tasks."""
+    return {(r["n"], r["world_seed"]): r["tour_cost"] for r in rows if r["method"] == "exact"}
+
+
 def run_task(task: Task) -> dict:
     """One ordering call of one world: its cost, examined orders, time and order."""
     method, n, gamma = task.param("method"), int(task.param("n")), float(task.param("gamma"))
@@ -170,27 +209,19 @@ def make_tasks(
         for k, seed in enumerate(seeds):
             for method in ("exact", "greedy", "best_cost"):
                 if method != "best_cost" or bcp_worlds is None or n < bcp_from or k < bcp_worlds:
-                    tasks.append(
-                        Task.make(EXPERIMENT, seed, method=method, n=n, gamma=0.0, cost=cost)
-                    )
-            for r in range(repeats):
-                tasks.append(
-                    Task.make(
-                        EXPERIMENT,
-                        seed,
-                        repeat=r,
-                        method="probabilistic",
-                        n=n,
-                        gamma=float(gamma),
-                        cost=cost,
-                    )
+                    tasks.append(ordering_task(EXPERIMENT, seed, method, n, cost=cost))
+            tasks += [
+                ordering_task(
+                    EXPERIMENT, seed, "probabilistic", n, gamma=gamma, repeat=r, cost=cost
                 )
+                for r in range(repeats)
+            ]
     return tasks
 
 
 def aggregate(rows: Sequence[dict]) -> list[dict]:
     """Per N and method: accuracy (%), mean time (s), worlds and runs, mean excess cost (%)."""
-    best = {(r["n"], r["world_seed"]): r["tour_cost"] for r in rows if r["method"] == "exact"}
+    best = optima(rows)
     out = []
     for n in sorted({r["n"] for r in rows}):
         for method in METHODS:
@@ -250,8 +281,7 @@ def markdown(
         f"within {TOL:g} (reference: exact's optimum, identical to best_cost's wherever both ran).",
         "N counts the start and the goal (N - 2 intermediate waypoints, (N - 2)! orders): see "
         "`mwnav.experiments.table2` for why the paper's memory and time figures imply this.",
-        f"{cost.capitalize()} costs"
-        + (" (the paper's)." if cost == "euclidean" else " (not the paper's Euclidean ones).")
+        cost_note(cost, otherwise=" (not the paper's Euclidean ones).")
         + " Times are wall seconds per call on this machine in Python (after one warm-up call "
         "for best_cost, greedy and exact, whose tables are cached per process); "
         f"the paper's are on an {paper.MACHINE} with a list of all permutations in memory.",
@@ -260,60 +290,50 @@ def markdown(
         notes.append("best_cost timed on fewer worlds: " + "; ".join(timed_on) + ".")
     if note:
         notes.append(note)
-    title = "# Table II: accuracy and average computation time of the ordering methods\n\n"
-    return title + markdown_table(header, body) + "\n\n" + "\n".join(f"- {t}" for t in notes) + "\n"
+    title = "Table II: accuracy and average computation time of the ordering methods"
+    return markdown_report(title, header, body, notes)
 
 
 def plot(table: Sequence[dict], path: Path) -> Path:
     """Accuracy and time against N, ours (solid) and the paper's (dashed)."""
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(10, 4), layout="constrained")
-    acc_ax, time_ax = fig.subplots(1, 2)
     colours = {"best_cost": "C0", "probabilistic": "C1", "greedy": "C2", "exact": "C3"}
     cols = {"best_cost": (0, 1), "probabilistic": (2, 3), "greedy": (4, 5)}
-    for method, colour in colours.items():
-        rows = sorted((r for r in table if r["method"] == method), key=lambda r: r["waypoints"])
-        ns = [r["waypoints"] for r in rows]
-        acc_ax.plot(ns, [r["accuracy_pct"] for r in rows], "o-", color=colour, label=method)
-        time_ax.semilogy(ns, [r["mean_time_s"] for r in rows], "o-", color=colour, label=method)
-        if method in cols:
-            pn = [n for n in ns if n in paper.TABLE2]
-            a, t = cols[method]
-            acc_ax.plot(pn, [paper.TABLE2[n][a] for n in pn], "s--", color=colour, alpha=0.6)
-            time_ax.semilogy(pn, [paper.TABLE2[n][t] for n in pn], "s--", color=colour, alpha=0.6)
-    acc_ax.set(
-        xlabel="number of waypoints N (start and goal included)",
-        ylabel="accuracy (%)",
-        title="accuracy (solid: ours, dashed: paper)",
-        ylim=(-5, 105),
-    )
-    time_ax.set(xlabel="number of waypoints N", ylabel="seconds per call", title="computation time")
-    ns = sorted({r["waypoints"] for r in table})
-    for ax in (acc_ax, time_ax):
-        ax.set_xticks(ns)
-    acc_ax.legend()
-    fig.savefig(path, dpi=110)
+    with saved_figure(path, figsize=(10, 4)) as fig:
+        acc_ax, time_ax = fig.subplots(1, 2)
+        for method, colour in colours.items():
+            rows = sorted((r for r in table if r["method"] == method), key=lambda r: r["waypoints"])
+            ns = [r["waypoints"] for r in rows]
+            acc_ax.plot(ns, [r["accuracy_pct"] for r in rows], "o-", color=colour, label=method)
+            time_ax.semilogy(ns, [r["mean_time_s"] for r in rows], "o-", color=colour, label=method)
+            if method in cols:
+                pn = [n for n in ns if n in paper.TABLE2]
+                a, t = cols[method]
+                acc_ax.plot(pn, [paper.TABLE2[n][a] for n in pn], "s--", color=colour, alpha=0.6)
+                time_ax.semilogy(
+                    pn, [paper.TABLE2[n][t] for n in pn], "s--", color=colour, alpha=0.6
+                )
+        acc_ax.set(
+            xlabel="number of waypoints N (start and goal included)",
+            ylabel="accuracy (%)",
+            title="accuracy (solid: ours, dashed: paper)",
+            ylim=(-5, 105),
+        )
+        time_ax.set(
+            xlabel="number of waypoints N", ylabel="seconds per call", title="computation time"
+        )
+        ns = sorted({r["waypoints"] for r in table})
+        for ax in (acc_ax, time_ax):
+            ax.set_xticks(ns)
+        acc_ax.legend()
     return path
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The options of ``mwnav table2``."""
     p = argparse.ArgumentParser(prog="mwnav table2", description=__doc__.split("\n")[0])
-    p.add_argument(
-        "--waypoints",
-        type=int,
-        nargs="+",
-        default=[8, 9, 10, 11, 12],
-        help="numbers of waypoints N, start and goal included (default 8-12)",
-    )
+    add_waypoints_argument(p)
     p.add_argument("--gamma", type=float, default=2.0, help="probabilistic gamma (default 2)")
-    p.add_argument(
-        "--cost",
-        choices=("euclidean", "manhattan"),
-        default="euclidean",
-        help="distance between waypoints (default euclidean, the paper's)",
-    )
+    add_cost_argument(p)
     p.add_argument("--repeats", type=int, default=10, help="probabilistic runs per world (10)")
     p.add_argument(
         "--bcp-worlds",
@@ -321,20 +341,17 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="run best_cost on only this many worlds when N >= 11 (default: all)",
     )
-    add_run_arguments(p, worlds=10, out="results/table2")
-    return p
+    return add_run_arguments(p, worlds=10, out="results/table2")
 
 
 def main(argv: list[str] | None = None) -> int:
     """``mwnav table2``: run (or resume); write tasks.csv, table2.csv, table2.md, table2.png."""
     parser = build_parser()
-    args = parser.parse_args(argv)
-    check_run_arguments(args, parser)
+    args = parse_args(parser, argv)
     if args.gamma < 1:
         parser.error(f"--gamma must be >= 1, got {args.gamma}")
     if args.repeats < 1 or min(args.waypoints) < 3:
         parser.error("--repeats must be >= 1 and every --waypoints >= 3 (start, goal, one more)")
-    tic = time.perf_counter()
     tasks = make_tasks(
         sorted(set(args.waypoints)),
         list(world_seeds(args)),
@@ -343,26 +360,5 @@ def main(argv: list[str] | None = None) -> int:
         bcp_worlds=args.bcp_worlds,
         cost=args.cost,
     )
-    report = run_tasks(
-        tasks,
-        run_task,
-        args.out / "tasks.csv",
-        jobs=args.jobs,
-        scheduler=args.scheduler,
-        desc="table2",
-    )
-    table = aggregate(report.rows)
-    write_csv(args.out / "table2.csv", table)
-    text = markdown(table, gamma=args.gamma, cost=args.cost)
-    (args.out / "table2.md").write_text(text)
-    plot(table, args.out / "table2.png")
-    print(text)
-    wall = time.perf_counter() - tic
-    record_run(
-        args.out, "mwnav table2 " + " ".join(sys.argv[1:] if argv is None else argv), report, wall
-    )
-    print(
-        f"{report.computed} tasks run, {report.skipped} resumed from {report.path}; "
-        f"wall time {wall:.1f} s"
-    )
-    return 0
+    markdown_of = partial(markdown, gamma=args.gamma, cost=args.cost)
+    return run_experiment(EXPERIMENT, args, argv, tasks, run_task, aggregate, markdown_of, plot)

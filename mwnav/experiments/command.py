@@ -1,0 +1,252 @@
+"""The skeleton the ``mwnav table1|table2|fig6|fig7`` commands share.
+
+Each command's ``main`` reads: parse its options (:func:`parse_args`: the experiment's own, then
+those every experiment has, :func:`add_run_arguments`), build its tasks, and hand them to
+:func:`run_experiment`, which runs (or resumes) them with :func:`~mwnav.experiments.runner.
+run_tasks`, aggregates the rows, writes ``NAME.csv``, ``NAME.md`` and ``NAME.png`` beside
+``tasks.csv``, prints the table and appends the run's provenance to ``runs.jsonl``
+(:func:`record_run`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+
+from mwnav.experiments.report import write_csv
+from mwnav.experiments.runner import RunReport, Scalar, Task, run_tasks
+
+__all__ = [
+    "GAMMAS",
+    "add_run_arguments",
+    "add_waypoints_argument",
+    "add_cost_argument",
+    "add_sweep_arguments",
+    "check_run_arguments",
+    "parse_args",
+    "sweep_tasks",
+    "world_seeds",
+    "run_experiment",
+    "record_run",
+]
+
+GAMMAS = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)  # the gammas of Fig. 6 and Fig. 7 by default
+
+
+def add_run_arguments(
+    parser: argparse.ArgumentParser, *, worlds: int, out: str
+) -> argparse.ArgumentParser:
+    """Add the options every experiment shares: worlds, seed, jobs, scheduler, out."""
+    parser.add_argument(
+        "--worlds", type=int, default=worlds, help=f"random worlds (default {worlds})"
+    )
+    parser.add_argument(
+        "--seed", type=int, default=0, help="first world seed (worlds are S, S+1, ...)"
+    )
+    parser.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
+    parser.add_argument(
+        "--scheduler", help="run on a Dask cluster at this address (tcp://host:port)"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=Path(out), help=f"output folder (default {out})"
+    )
+    return parser
+
+
+def add_waypoints_argument(parser: argparse.ArgumentParser) -> None:
+    """``--waypoints``: the numbers of tour points N of the ordering experiments."""
+    parser.add_argument(
+        "--waypoints",
+        type=int,
+        nargs="+",
+        default=[8, 9, 10, 11, 12],
+        help="numbers of waypoints N, start and goal included (default 8-12)",
+    )
+
+
+def add_cost_argument(parser: argparse.ArgumentParser) -> None:
+    """``--cost``: the distance between waypoints of the ordering experiments."""
+    parser.add_argument(
+        "--cost",
+        choices=("euclidean", "manhattan"),
+        default="euclidean",
+        help="distance between waypoints (default euclidean, the paper's)",
+    )
+
+
+def add_sweep_arguments(
+    parser: argparse.ArgumentParser, *, gammas_help: str, repeats: int, repeats_help: str
+) -> None:
+    """The options of a sweep over N and gamma (Fig. 6 and 7): waypoints, gammas, repeats, cost."""
+    add_waypoints_argument(parser)
+    parser.add_argument("--gammas", type=float, nargs="+", default=list(GAMMAS), help=gammas_help)
+    parser.add_argument("--repeats", type=int, default=repeats, help=repeats_help)
+    add_cost_argument(parser)
+
+
+def check_run_arguments(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
+    """Reject bad shared options with argparse's usage message (exit code 2)."""
+    if args.worlds < 1:
+        parser.error(f"--worlds must be >= 1, got {args.worlds}")
+    if args.seed < 0:
+        parser.error(f"--seed must be >= 0, got {args.seed}")
+    if args.jobs < 1:
+        parser.error(f"--jobs must be >= 1, got {args.jobs}")
+
+
+def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argparse.Namespace:
+    """Parse ``argv`` (default ``sys.argv[1:]``) and check the shared options.
+
+    Examples
+    --------
+    >>> from mwnav.experiments import table2
+    >>> from mwnav.experiments.command import parse_args, world_seeds
+    >>> args = parse_args(table2.build_parser(), ["--worlds", "3", "--seed", "5"])
+    >>> list(world_seeds(args)), args.jobs
+    ([5, 6, 7], 1)
+    """
+    args = parser.parse_args(argv)
+    check_run_arguments(args, parser)
+    return args
+
+
+def sweep_tasks(
+    make_tasks: Callable[..., list[Task]],
+    args: argparse.Namespace,
+    parser: argparse.ArgumentParser,
+) -> list[Task]:
+    """The tasks of a sweep over N and gamma (Fig. 6, Fig. 7), from its options.
+
+    Rejects (exit code 2) a gamma below 1, fewer than one repeat and an N below 3, adds
+    gamma = 1 (the whole space, the reference) and returns ``make_tasks(waypoints, seeds, *,
+    gammas, repeats, cost)`` with the Ns and the gammas sorted.
+    """
+    if min(args.gammas) < 1 or args.repeats < 1 or min(args.waypoints) < 3:
+        parser.error("--gammas must be >= 1, --repeats >= 1 and every --waypoints >= 3")
+    return make_tasks(
+        sorted(set(args.waypoints)),
+        list(world_seeds(args)),
+        gammas=sorted({1.0, *map(float, args.gammas)}),
+        repeats=args.repeats,
+        cost=args.cost,
+    )
+
+
+def world_seeds(args: argparse.Namespace) -> Iterable[int]:
+    """The world seeds of a run: ``--seed``, ``--seed + 1``, ... (``--worlds`` of them)."""
+    return range(args.seed, args.seed + args.worlds)
+
+
+def run_experiment(
+    name: str,
+    args: argparse.Namespace,
+    argv: Sequence[str] | None,
+    tasks: Sequence[Task],
+    run_task: Callable[[Task], dict[str, Scalar]],
+    aggregate: Callable[[list[dict]], list[dict]],
+    markdown: Callable[[list[dict]], str],
+    plot: Callable[[list[dict], Path], Path],
+    *,
+    unit: str = "tasks",
+) -> int:
+    """Run (or resume) the tasks, aggregate, write the outputs and record the run; exit code 0.
+
+    Parameters
+    ----------
+    name : str
+        The experiment: the command is ``mwnav NAME``, the outputs ``NAME.csv|md|png``.
+    args : argparse.Namespace
+        The parsed options; the shared ones (:func:`add_run_arguments`) are used here.
+    argv : list of str, optional
+        The command line as given to ``main`` (None: ``sys.argv[1:]``), for ``runs.jsonl``.
+    tasks, run_task
+        What to run: :func:`~mwnav.experiments.runner.run_tasks` runs them into
+        ``args.out / "tasks.csv"`` on ``args.jobs`` processes or at ``args.scheduler``.
+    aggregate, markdown, plot
+        ``aggregate(rows) -> table`` (written as ``NAME.csv``), ``markdown(table) -> str``
+        (written as ``NAME.md`` and printed) and ``plot(table, path)`` (``NAME.png``).
+    unit : str
+        What the closing summary line calls the tasks.
+    """
+    tic = time.perf_counter()
+    out = Path(args.out)
+    report = run_tasks(
+        tasks, run_task, out / "tasks.csv", jobs=args.jobs, scheduler=args.scheduler, desc=name
+    )
+    table = aggregate(report.rows)
+    write_csv(out / f"{name}.csv", table)
+    text = markdown(table)
+    (out / f"{name}.md").write_text(text)
+    plot(table, out / f"{name}.png")
+    print(text)
+    wall = time.perf_counter() - tic
+    command = f"mwnav {name} " + " ".join(sys.argv[1:] if argv is None else argv)
+    record_run(out, command, report, wall)
+    print(
+        f"{report.computed} {unit} run, {report.skipped} resumed from {report.path}; "
+        f"wall time {wall:.1f} s"
+    )
+    return 0
+
+
+def _git(*args: str) -> str:
+    try:
+        done = subprocess.run(
+            ["git", *args], capture_output=True, text=True, timeout=10, cwd=Path(__file__).parent
+        )
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    return done.stdout.rstrip() if done.returncode == 0 else ""  # porcelain lines start with " "
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wall: float) -> dict:
+    """Append this run's provenance to ``out/runs.jsonl`` and warn if the code has moved on.
+
+    A resumed run reuses rows computed by earlier runs; when those ran at another commit (or
+    with uncommitted changes), their rows may differ from what this code would compute, so a
+    note on stderr says to delete the folder to recompute.
+    """
+    path = Path(out) / "runs.jsonl"
+    earlier = [json.loads(x) for x in path.read_text().splitlines() if x] if path.exists() else []
+    dirty = _git("status", "--porcelain", "--", ":/mwnav").splitlines()
+    entry = {
+        "command": command,
+        "commit": _git("rev-parse", "--short", "HEAD"),
+        "uncommitted": sorted(x[3:] for x in dirty),
+        "finished": datetime.datetime.now().isoformat(timespec="seconds"),
+        "machine": f"{_cpu()}, {os.cpu_count()} CPUs, {platform.system()}",
+        "python": platform.python_version(),
+        "computed": report.computed,
+        "resumed": report.skipped,
+        "wall_s": round(wall, 1),
+    }
+    stale = {(e["commit"], tuple(e["uncommitted"])) for e in earlier if e["computed"]}
+    stale.discard((entry["commit"], tuple(entry["uncommitted"])))
+    if report.skipped and stale:
+        print(
+            f"note: {report.skipped} rows were computed by runs at other code versions "
+            f"{sorted(c for c, _ in stale)} (now {entry['commit']}); delete {Path(out)} to "
+            "recompute them with this code",
+            file=sys.stderr,
+        )
+    with path.open("a") as f:
+        f.write(json.dumps(entry) + "\n")
+    return entry

@@ -1,0 +1,140 @@
+"""What an experiment writes: its aggregate CSV, its markdown report and its figure.
+
+Every command ends the same way: the table as a CSV (:func:`write_csv`), a markdown page with a
+title, the table and notes below it (:func:`markdown_report`), and a PNG drawn in
+:func:`saved_figure` (one size convention, one resolution). Fig. 6 and Fig. 7 draw the same kind
+of figure, a solid and a dotted curve against gamma per N: :func:`plot_against_gamma`.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "markdown_table",
+    "markdown_report",
+    "cost_note",
+    "write_csv",
+    "saved_figure",
+    "plot_against_gamma",
+]
+
+
+def markdown_table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
+    """A GitHub markdown table.
+
+    Examples
+    --------
+    >>> from mwnav.experiments.report import markdown_table
+    >>> print(markdown_table(["n", "acc"], [[8, "100 %"]]))
+    | n | acc |
+    |---|---|
+    | 8 | 100 % |
+    """
+    lines = ["| " + " | ".join(map(str, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(map(str, row)) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def markdown_report(
+    title: str, header: Sequence[str], rows: Iterable[Sequence[Any]], notes: Iterable[str]
+) -> str:
+    """A results page: ``# title``, the table, then the notes as a bullet list.
+
+    Examples
+    --------
+    >>> from mwnav.experiments.report import markdown_report
+    >>> print(markdown_report("Table X", ["n"], [[8]], ["one note"]), end="")
+    # Table X
+    <BLANKLINE>
+    | n |
+    |---|
+    | 8 |
+    <BLANKLINE>
+    - one note
+    """
+    bullets = "\n".join(f"- {t}" for t in notes)
+    return f"# {title}\n\n" + markdown_table(header, rows) + "\n\n" + bullets + "\n"
+
+
+def cost_note(cost: str, *, otherwise: str = ".") -> str:
+    """The note naming the waypoint distance; ``otherwise`` ends it when it is not the paper's.
+
+    Examples
+    --------
+    >>> from mwnav.experiments.report import cost_note
+    >>> cost_note("euclidean"), cost_note("manhattan")
+    ("Euclidean costs (the paper's).", 'Manhattan costs.')
+    """
+    return f"{cost.capitalize()} costs" + (" (the paper's)." if cost == "euclidean" else otherwise)
+
+
+def write_csv(path: str | os.PathLike[str], rows: Sequence[dict[str, Any]]) -> Path:
+    """Write dictionaries with the same keys as a CSV file (the aggregate tables).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from mwnav.experiments.report import write_csv
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     print(write_csv(f"{d}/t.csv", [{"n": 8, "acc": 100.0}]).read_text(), end="")
+    n,acc
+    8,100.0
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else [])
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
+
+
+@contextmanager
+def saved_figure(path: str | os.PathLike[str], *, figsize: tuple[float, float]) -> Iterator[Figure]:
+    """A headless matplotlib figure, saved to ``path`` when the block ends.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from mwnav.experiments.report import saved_figure
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     with saved_figure(f"{d}/f.png", figsize=(2, 2)) as fig:
+    ...         _ = fig.subplots().plot([0, 1])
+    ...     (Path(d) / "f.png").stat().st_size > 0
+    True
+    """
+    from matplotlib.figure import Figure  # no pyplot: no GUI backend, no global figure list
+
+    fig = Figure(figsize=figsize, layout="constrained")
+    yield fig
+    fig.savefig(path, dpi=110)
+
+
+def plot_against_gamma(
+    table: Sequence[dict], path: Path, *, solid: str, dotted: str, **axes: Any
+) -> Path:
+    """Column ``solid`` (with markers) and ``dotted`` against gamma, a colour per N.
+
+    ``table`` has a row per ``waypoints`` (N) and ``gamma``; ``axes`` go to ``Axes.set``
+    (labels, title, limits, scale).
+    """
+    with saved_figure(path, figsize=(6.5, 4.5)) as fig:
+        ax = fig.subplots()
+        for k, n in enumerate(sorted({r["waypoints"] for r in table})):
+            rows = sorted((r for r in table if r["waypoints"] == n), key=lambda r: r["gamma"])
+            g = [r["gamma"] for r in rows]
+            ax.plot(g, [r[solid] for r in rows], "o-", color=f"C{k}", label=f"N = {n}")
+            ax.plot(g, [r[dotted] for r in rows], ":", color=f"C{k}")
+        ax.set(**axes)
+        ax.legend()
+    return path
