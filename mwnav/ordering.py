@@ -14,8 +14,8 @@ Four methods, all with the start fixed first and the goal fixed last:
   every order is examined with probability exactly ``ceil(n!/gamma)/n!`` (the rotation makes the
   marginals uniform; the Feistel keys scatter the sample). Even a shuffled array of the n! ranks
   would need 3.8 GB at 12 waypoints.
-- ``exact`` (beyond the paper): Held-Karp dynamic programming over subsets, vectorised in numpy;
-  the same optimum as ``best_cost`` in O(2^n n^2) time instead of O(n!).
+- ``exact`` (beyond the paper): Held-Karp dynamic programming over subsets, vectorised in numpy
+  (:mod:`mwnav.held_karp`); the same optimum as ``best_cost`` in O(2^n n^2) time, not O(n!).
 
 Ties: costs within ``TIE_TOL * max(1, |cost|)`` are equal, and among equal orders the one that
 comes first lexicographically in the indices of ``waypoints`` (as given) wins, in every method.
@@ -34,6 +34,8 @@ from fractions import Fraction
 from functools import lru_cache
 
 import numpy as np
+
+from mwnav import held_karp
 
 __all__ = [
     "METHODS",
@@ -56,7 +58,11 @@ _SUFFIX = 8  # best_cost evaluates the last 8 places as one numpy block of 8! = 
 _BLOCK = 1 << 14  # probabilistic decodes and costs this many orders per numpy block
 _ROUNDS = 4  # Feistel rounds (Luby-Rackoff: four make a pseudo-random permutation)
 _MAX_PROBABILISTIC = 20  # 20! < 2^62: ranks plus a rotation fit uint64
-_MAX_EXACT = 22  # the table has n * 2^n float64 entries: 0.74 GB at 22
+_MAX_EXACT = 22  # held_karp's float32 tables: 0.37 GB traced peak and about 1 s at 22
+# The exact solver's layout (held_karp.solve's low_bits): None leaves it to held_karp. Tests set
+# them to push small instances through the blocked layout that larger ones use.
+_SMALL: int | None = None  # up to this many waypoints one dense block
+_LOW_BITS: int | None = None  # else this many low bits per block
 
 
 @dataclass(frozen=True)
@@ -350,7 +356,10 @@ def probabilistic(
 
 
 def exact(start: Cell, waypoints: Iterable[Cell], goal: Cell, *, cost: Cost = "euclidean"):
-    """The optimal order by Held-Karp dynamic programming over subsets (see :func:`_held_karp`).
+    """The optimal order by Held-Karp dynamic programming over subsets (:mod:`mwnav.held_karp`).
+
+    Ties are decided as in :func:`best_cost`: the order is read from the start, each time taking
+    the first waypoint through which a total within ``TIE_TOL`` of the optimum is reachable.
 
     Examples
     --------
@@ -366,148 +375,12 @@ def exact(start: Cell, waypoints: Iterable[Cell], goal: Cell, *, cost: Cost = "e
             f"exact handles at most {_MAX_EXACT} waypoints (its table has n*2^n entries), got {n}"
             ": use method='greedy'"
         )
-    first, inner = matrix[0, 1:-1], matrix[1:-1, 1:-1]
-    table = _held_karp(inner, matrix[1:-1, -1])
-    remaining = (1 << n) - 1
-    opt = float((first + table.row(remaining)).min())
-    head, row, seq, costs = 0.0, first.tolist(), [], inner.tolist()
-    for _ in range(n):  # walk forward, always the first waypoint that can still be optimal
-        rest = table.row(remaining).tolist()
-        left = [a for a in range(n) if remaining >> a & 1]
-        through = {a: head + row[a] + rest[a] for a in left}
-        fit = [a for a in left if _ties(through[a], opt) or through[a] <= opt]
-        a = fit[0] if fit else min(left, key=through.__getitem__)  # fallback: float noise
-        head += row[a]
-        row, remaining = costs[a], remaining ^ (1 << a)
-        seq.append(a + 1)
-    full = [0, *seq, n + 1]
+    low_bits = None if _SMALL is None else (n if n <= _SMALL else _LOW_BITS)
+    seq = held_karp.solve(
+        matrix[0, 1:-1], matrix[1:-1, 1:-1], matrix[1:-1, -1], tie_tol=TIE_TOL, low_bits=low_bits
+    )
+    full = [0, *(a + 1 for a in seq), n + 1]
     return OrderResult([nodes[i] for i in full[1:]], _path_cost(matrix, full), n << (n - 1))
-
-
-# --- Held-Karp ---------------------------------------------------------------------------------
-# f[S, i] = cheapest path that starts at waypoint i, visits every waypoint of the set S (i in S)
-# and ends at the goal; f[S, j] = min over i in S - {j} of W[j, i] + f[S - {j}, i]. Computed
-# backwards from the goal so that the optimal order can be read forwards from the start and the
-# lexicographically first of tied orders picked, as in best_cost.
-# Layout: the low `t` bits of S index a contiguous row of 2^t entries, the high bits a block;
-# blocks are stored by popcount so each layer of blocks is a contiguous slice. High transitions
-# (j a high bit) copy whole rows from the previous layer; low transitions gather inside a row.
-# Both stay in numpy calls over thousands of entries, so Python overhead is small.
-_LOW_BITS = 12  # rows of 2^12 entries: long for numpy, short enough for the cache
-_SMALL = 12  # up to 12 waypoints the whole table is one row, done layer by layer in one gather
-_CHUNK = 1 << 16  # entries per temporary array
-
-
-def _popcount(x: np.ndarray) -> np.ndarray:
-    count = np.zeros(x.shape, dtype=np.int64)
-    x = x.copy()
-    while x.any():
-        count += x & 1
-        x >>= 1
-    return count
-
-
-@lru_cache(maxsize=4)
-def _low_layers(t: int) -> list[tuple[np.ndarray, ...]]:
-    """For each popcount s: targets (j, L) with j in L, prev L-j, and its members (s-1, P)."""
-    masks = np.arange(1 << t, dtype=np.int64)
-    bits = (masks[:, None] >> np.arange(t)) & 1
-    count = _popcount(masks)
-    layers = []
-    for s in range(t + 1):
-        rows, j = np.nonzero(bits[masks[count == s]])
-        target = masks[count == s][rows]
-        prev = target ^ (1 << j)
-        members = np.nonzero(bits[prev])[1].reshape(len(prev), -1).T if s > 1 else None
-        flat = None if members is None else members * (1 << t) + prev  # into a (t, 2^t) row
-        cost = None if members is None else j * t + members  # into the (t, t) costs
-        layers.append((j, target, prev, members, flat, cost, j * (1 << t) + target))
-    return layers
-
-
-@lru_cache(maxsize=4)
-def _high_layers(hb: int):
-    """Block order by popcount, and per layer and high bit q: target and source positions."""
-    masks = np.arange(1 << hb, dtype=np.int64)
-    count = _popcount(masks)
-    order = np.argsort(count, kind="stable")
-    pos = np.empty_like(order)
-    pos[order] = np.arange(len(order))
-    bounds = np.concatenate([[0], np.cumsum(np.bincount(count, minlength=hb + 1))])
-    groups = []
-    for s in range(hb + 1):
-        layer = order[bounds[s] : bounds[s + 1]]
-        groups.append(
-            [
-                (q, pos[m], pos[m ^ (1 << q)], m ^ (1 << q))
-                for q in range(hb)
-                for m in [layer[(layer >> q) & 1 == 1]]
-            ]
-        )
-    return pos, order, bounds, groups
-
-
-@dataclass(frozen=True)
-class _Table:
-    f: np.ndarray  # (blocks, n, 2^t)
-    pos: np.ndarray
-    t: int
-
-    def row(self, mask: int) -> np.ndarray:
-        """``f[mask, i]`` for every waypoint i (inf where i is not in mask)."""
-        return self.f[self.pos[mask >> self.t], :, mask & ((1 << self.t) - 1)]
-
-
-def _held_karp(inner: np.ndarray, to_goal: np.ndarray) -> _Table:
-    n = len(to_goal)
-    t = n if n <= _SMALL else min(n, _LOW_BITS)
-    hb, nl = n - t, 1 << t
-    pos, order, bounds, groups = _high_layers(hb)
-    low = _low_layers(t)
-    f = np.full((1 << hb, n, nl), np.inf)
-    f[pos[0], np.arange(t), 1 << np.arange(t)] = to_goal[:t]
-    rows, blocks = f.reshape(-1, nl), f.reshape(len(f), -1)
-    inner_low = np.ascontiguousarray(inner[:t, :t]).ravel()
-    for sh in range(hb + 1):
-        for q, target, source, source_mask in groups[sh] if sh else ():
-            h, w, step = t + q, inner[t + q], max(1, _CHUNK // nl)
-            for a in range(0, len(target), step):
-                src, held = (
-                    source[a : a + step] * n,
-                    np.bitwise_or.reduce(source_mask[a : a + step]),
-                )
-                used = [*range(t), *(t + k for k in range(hb) if held >> k & 1)]
-                if not used:  # empty sources: the entries stay inf (or the base case below)
-                    continue
-                best = np.take(rows, src + used[0], axis=0, mode="clip") + w[used[0]]
-                for i in used[1:]:  # high waypoints absent from every source row are skipped
-                    part = np.take(rows, src + i, axis=0, mode="clip")
-                    part += w[i]
-                    np.minimum(best, part, out=best)
-                rows[target[a : a + step] * n + h] = best
-        if sh == 1:  # single high waypoints: the path goes straight on to the goal
-            f[pos[1 << np.arange(hb)], t + np.arange(hb), 0] = to_goal[t:]
-        lo, hi = bounds[sh], bounds[sh + 1]
-        high = [t + k for k in range(hb) if np.any(order[lo:hi] >> k & 1)]
-        for s in range(1 if sh else 2, t + 1):
-            j, target, prev, members, flat, cost, target_flat = low[s]
-            if hi - lo == 1 and not high:  # one block, low members only: one gather per layer
-                vals = np.take(blocks[lo], flat, mode="clip")
-                vals += np.take(inner_low, cost, mode="clip")
-                blocks[lo, target_flat] = vals.min(axis=0)
-                continue
-            sources = [(flat[k], inner_low[cost[k]]) for k in range(s - 1)]
-            sources += [(i * nl + prev, inner[j, i]) for i in high]
-            step = max(1, _CHUNK // len(prev))
-            for a in range(lo, hi, step):
-                view = blocks[a : min(hi, a + step)]
-                best = np.take(view, sources[0][0], axis=1, mode="clip") + sources[0][1]
-                for index, w in sources[1:]:
-                    part = np.take(view, index, axis=1, mode="clip")
-                    part += w
-                    np.minimum(best, part, out=best)
-                view[:, target_flat] = best
-    return _Table(f, pos, t)
 
 
 def order_waypoints(

@@ -1,0 +1,226 @@
+"""mwnav.held_karp: orders against brute force, every layout and precision, ties, inf, large n."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import tracemalloc
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mwnav import held_karp as hk
+from mwnav import ordering
+
+
+def brute_force(first, inner, last, tol=1e-9):
+    """The lexicographically first order whose total (summed start to goal) ties the minimum."""
+    n = len(last)
+    totals = []
+    for perm in itertools.permutations(range(n)):
+        total = float(first[perm[0]])
+        for a, b in itertools.pairwise(perm):
+            total += float(inner[a, b])
+        totals.append((total + float(last[perm[-1]]), list(perm)))
+    low = min(total for total, _ in totals)
+    limit = low + tol * max(1.0, abs(low)) if low < math.inf else math.inf
+    return next(perm for total, perm in totals if total <= limit)
+
+
+def costs(n, seed, kind, inf_share=0.0):
+    """(first, inner, last) of ``n`` waypoints: grid distances or small multiples (many ties)."""
+    rng = np.random.default_rng(seed)
+    if kind == "euclidean":  # distinct cells of a 6 x 6 grid, start and goal among them
+        cells = rng.choice(36, n + 2, replace=False)
+        pts = np.stack([cells // 6, cells % 6], axis=1).astype(float)
+        matrix = np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))
+    else:  # "perturbed": near ties below float32's resolution, far above the tie tolerance
+        unit = {"integer": 1.0, "tenths": 0.1, "thirds": 1 / 3, "perturbed": 1.0}[kind]
+        matrix = unit * rng.integers(1, 4, size=(n + 2, n + 2))
+        if kind == "perturbed":
+            matrix += 1e-6 * rng.random(matrix.shape)
+    matrix[rng.random(matrix.shape) < inf_share] = math.inf
+    return matrix[0, 1:-1], matrix[1:-1, 1:-1], matrix[1:-1, -1]
+
+
+def reference_values(inner, last):
+    """g[a, S] by the recurrence in plain Python (float64, the module's summation order)."""
+    n, g = len(last), {}
+    for size in range(1, n + 1):
+        for members in itertools.combinations(range(n), size):
+            mask = sum(1 << a for a in members)
+            for a in members:
+                rest = mask ^ (1 << a)
+                g[a, mask] = (
+                    min(inner[a, b] + g[b, rest] for b in members if b != a) if rest else last[a]
+                )
+    return g
+
+
+@given(
+    n=st.integers(0, 7),
+    seed=st.integers(0, 2**32 - 1),
+    kind=st.sampled_from(["euclidean", "integer", "tenths", "thirds", "perturbed"]),
+    inf_share=st.sampled_from([0.0, 0.3]),
+    precision=st.sampled_from(["single", "double", "auto"]),
+    low_bits=st.sampled_from([None, 0, 1, 2, 5]),
+)
+@settings(max_examples=200, deadline=None)
+def test_solve_is_the_first_optimal_order(n, seed, kind, inf_share, precision, low_bits):
+    first, inner, last = costs(n, seed, kind, inf_share)
+    order = hk.solve(first, inner, last, precision=precision, low_bits=low_bits)
+    assert order == (brute_force(first, inner, last) if n else [])
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_every_layout_stores_the_same_values(dtype):
+    n = 8
+    first, inner, last = costs(n, 4, "thirds", inf_share=0.2)
+    expected = reference_values(inner.astype(dtype), last.astype(dtype))
+    for low_bits in [0, 1, 3, 5, 7, 8]:
+        tables = hk._Tables(inner, last, range(n), dtype, low_bits)
+        for mask in range(1, 1 << n):
+            column = tables.values(mask)
+            for a in range(n):
+                assert column[a] == expected.get((a, mask), math.inf), (low_bits, a, mask)
+
+
+@pytest.mark.parametrize("kind", ["perturbed", "euclidean", "thirds"])
+def test_refined_values_are_the_float64_values(kind):
+    # Recomputed along the states the float32 table cannot rule out: exactly the float64 DP.
+    for seed in range(3):
+        first, inner, last = costs(8, seed, kind, inf_share=0.1)
+        refine = hk._Refine(inner, last, hk._Tables(inner, last, range(8), np.float32, 3), 10**6)
+        for (a, mask), value in reference_values(inner, last).items():
+            assert refine(a, mask) == value, (a, mask)
+
+
+def test_values_of_a_subset_table_use_global_indices():
+    first, inner, last = costs(6, 9, "euclidean")
+    nodes = [1, 3, 4, 5]
+    sub = hk._Tables(inner, last, nodes, np.float64, 2)
+    full = reference_values(inner[np.ix_(nodes, nodes)], last[nodes])
+    for local in range(1, 16):
+        mask = sum(1 << nodes[i] for i in range(4) if local >> i & 1)
+        column = sub.values(mask)
+        assert [column[a] for a in nodes] == [full.get((i, local), math.inf) for i in range(4)]
+
+
+def test_exact_ties_in_single_precision_are_decided_in_double(monkeypatch):
+    # Grid distances tie exactly (mirror images) but are not exact in float32.
+    refined = []
+    original = hk._Refine.__call__
+
+    def spy(self, a, mask):
+        refined.append((a, mask))
+        return original(self, a, mask)
+
+    monkeypatch.setattr(hk._Refine, "__call__", spy)
+    start, goal = (0, 2), (8, 2)
+    waypoints = [(2, 3), (2, 1), (4, 3), (4, 1), (6, 3), (6, 1)]
+    nodes, matrix = ordering._problem(start, waypoints, goal, "euclidean")
+    args = matrix[0, 1:-1], matrix[1:-1, 1:-1], matrix[1:-1, -1]
+    single = hk.solve(*args, precision="single")
+    assert refined, "the tie was not resolved in float64"
+    assert single == hk.solve(*args, precision="double") == brute_force(*args)
+
+
+def test_too_many_near_ties_fall_back_to_a_double_table(monkeypatch):
+    built = []
+    original = hk._Tables.__init__
+
+    def spy(self, inner, last, nodes, dtype, low_bits):
+        built.append((len(nodes), np.dtype(dtype).name))
+        original(self, inner, last, nodes, dtype, low_bits)
+
+    monkeypatch.setattr(hk._Tables, "__init__", spy)
+    first, inner, last = np.full(7, 0.1), np.full((7, 7), 0.1), np.full(7, 0.1)
+    assert hk.solve(first, inner, last, precision="single") == list(range(7))  # all tie
+    assert built[0] == (7, "float32") and built[1][1] == "float64"
+    built.clear()
+    first, inner, last = costs(7, 3, "thirds")
+    monkeypatch.setattr(hk, "_Refine", lambda *args: _broke())  # every refinement over budget
+    assert hk.solve(first, inner, last, precision="single") == brute_force(first, inner, last)
+
+
+def _broke():
+    raise hk._OverBudget
+
+
+def test_integer_costs_need_no_refinement(monkeypatch):
+    monkeypatch.setattr(hk, "_Refine", None)  # calling it would fail
+    first, inner, last = costs(7, 11, "integer")
+    assert hk.solve(first, inner, last, precision="single") == brute_force(first, inner, last)
+
+
+@pytest.mark.parametrize("scale", [-1.0, 1e31, 1e-31], ids=["negative", "huge", "tiny"])
+def test_costs_float32_cannot_bound_use_float64(monkeypatch, scale):
+    dtypes = []
+    original = hk._Tables.__init__
+
+    def spy(self, inner, last, nodes, dtype, low_bits):
+        dtypes.append(np.dtype(dtype).name)
+        original(self, inner, last, nodes, dtype, low_bits)
+
+    monkeypatch.setattr(hk._Tables, "__init__", spy)
+    first, inner, last = costs(6, 5, "euclidean")
+    inner = inner.copy()
+    inner[0, 1] = scale * inner[0, 1]
+    order = hk.solve(first, inner, last, precision="single")
+    assert dtypes == ["float64"] and order == brute_force(first, inner, last)
+
+
+def test_inf_everywhere_and_tiny_instances():
+    assert hk.solve([], np.zeros((0, 0)), []) == []
+    assert hk.solve([2.0], [[0.0]], [3.0]) == [0]
+    nowhere = np.full(11, math.inf), np.full((11, 11), math.inf), np.full(11, math.inf)
+    assert hk.solve(*nowhere) == list(range(11))  # float32 path: every order ties at inf
+    # One finite order: 2 -> 0 -> 1, found through the blocked layout too.
+    first, inner, last = np.array([9, 9, 1.0]), np.full((3, 3), math.inf), np.array([9, 1, 9.0])
+    inner[2, 0] = inner[0, 1] = 1.0
+    for low_bits in [0, 1, 3]:
+        assert hk.solve(first, inner, last, low_bits=low_bits) == [2, 0, 1]
+
+
+def test_large_instances_agree_across_layouts_and_precisions():
+    rng = np.random.default_rng(18)
+    cells = [(int(c // 10), int(c % 10)) for c in rng.choice(100, 20, replace=False)]
+    nodes, matrix = ordering._problem(cells[0], cells[2:], cells[1], "euclidean")
+    args = matrix[0, 1:-1], matrix[1:-1, 1:-1], matrix[1:-1, -1]  # 18 waypoints
+    default = hk.solve(*args)  # float32, blocks of 14 low bits
+    assert default == hk.solve(*args, low_bits=18)  # float32, one dense block
+    assert default == hk.solve(*args, precision="double", low_bits=11)
+    full = [0, *(a + 1 for a in default), 19]
+    assert ordering._path_cost(matrix, full) <= ordering.greedy(cells[0], cells[2:], cells[1]).cost
+
+
+def test_twenty_waypoints_stay_far_below_half_a_gigabyte():
+    rng = np.random.default_rng(20)
+    cells = [(int(c // 10), int(c % 10)) for c in rng.choice(100, 22, replace=False)]
+    hk.solve(np.ones(20), np.ones((20, 20)), np.ones(20))  # caches filled outside the trace
+    tracemalloc.start()
+    try:
+        result = ordering.exact(cells[0], cells[2:], cells[1])
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 200e6, peak  # float32 layers of about 17 M entries, plus one layer's work
+    assert result.cost <= ordering.greedy(cells[0], cells[2:], cells[1]).cost
+
+
+@pytest.mark.parametrize(
+    ("args", "kwargs", "message"),
+    [
+        (([1.0], [[0.0, 1.0]], [1.0]), {}, r"give n, \(n, n\), n costs"),
+        (([1.0, math.nan], np.ones((2, 2)), [1.0, 1.0]), {}, "nan or -inf"),
+        (([1.0, 1.0], -np.full((2, 2), math.inf), [1.0, 1.0]), {}, "nan or -inf"),
+        (([1.0], [[0.0]], [1.0]), {"precision": "half"}, "precision must be"),
+        (([1.0], [[0.0]], [1.0]), {"low_bits": -1}, "low_bits must be"),
+        (([1.0], [[0.0]], [1.0]), {"low_bits": 2.0}, "low_bits must be"),
+    ],
+)
+def test_bad_arguments(args, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        hk.solve(*args, **kwargs)
