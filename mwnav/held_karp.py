@@ -375,8 +375,10 @@ def _walk(first, inner, last, tables, tie_tol, low_bits) -> list[int]:
                 integral = _integral(inner, last) if integral is None else integral
                 try:  # unless integral (then exact in float32): the tie decided in float64
                     if not integral:
+                        # a state costs about 2 m us, a float64 table m^2 2^m ns; grid ties
+                        # need about 30 states (measured)
                         m = len(left)
-                        refine = refine or _Refine(inner, last, tables, max(64, m * m << m >> 13))
+                        refine = refine or _Refine(inner, last, tables, max(64, m << m >> 11))
                         exact = {k: refine(left[k], remaining) for k in near}
                         through = [
                             head + row[a] + exact.get(k, math.inf) for k, a in enumerate(left)
