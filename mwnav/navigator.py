@@ -280,9 +280,11 @@ class Navigator:
         return reached
 
     def _path_blocked(self, newly_blocked: set[Cell]) -> bool:
-        # The paper replans whenever the map changes; replanning is cheap, so we do the same
-        # but only when the change touches the path ahead (the result is identical otherwise).
-        if not newly_blocked or self.path is None:
+        # The paper replans whenever the map changes. With straight-line ordering costs we keep
+        # the target until it is reached or a new obstacle cuts its path (re-choosing from
+        # wherever the robot happens to be would only make it switch targets mid-way);
+        # path-length costs depend on the whole map, so with them every change replans.
+        if not newly_blocked or self.path is None or self.config.ordering_cost == "path":
             return bool(newly_blocked)
         return any(cell in newly_blocked for cell in self.path.cells)
 
