@@ -7,13 +7,10 @@ Four methods, all with the start fixed first and the goal fixed last:
   order (``itertools.permutations`` of prefixes, a fixed numpy table for the last 8 places), so
   memory stays O(n) instead of the paper's list of n! orders (72.5 GB at 14 waypoints).
 - ``probabilistic`` (Algorithm 1, errata fixed): the best among ``ceil(n!/gamma)`` distinct orders
-  drawn at random. The examined ranks are the images of ``0, 1, 2, ...`` under a keyed Feistel
-  bijection of ``[0, 4^h)`` that fall below n!, rotated by a random offset modulo n!, and each is
-  decoded to an order by its Lehmer code. So no order is examined twice, memory is O(n) for any
-  gamma (the paper's shuffled list of n! orders is what ran out of memory), and
-  every order is examined with probability exactly ``ceil(n!/gamma)/n!`` (the rotation makes the
-  marginals uniform; the Feistel keys scatter the sample). Even a shuffled array of the n! ranks
-  would need 3.8 GB at 12 waypoints.
+  drawn at random by :func:`mwnav.permutations.sample_orders` (a seeded Feistel bijection over
+  the ranks of the orders, decoded by Lehmer code). So no order is examined twice, memory is O(n)
+  for any gamma (the paper's shuffled list of n! orders is what ran out of memory), and every
+  order is examined with probability exactly ``ceil(n!/gamma)/n!``.
 - ``exact`` (beyond the paper): Held-Karp dynamic programming over subsets, vectorised in numpy
   (:mod:`mwnav.held_karp`); the same optimum as ``best_cost`` in O(2^n n^2) time, not O(n!).
 
@@ -28,14 +25,14 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from fractions import Fraction
 from functools import lru_cache
 
 import numpy as np
 
 from mwnav import held_karp
+from mwnav.permutations import MAX_N, sample_orders, sample_ranks, unrank
 
 __all__ = [
     "METHODS",
@@ -55,9 +52,7 @@ METHODS = ("greedy", "best_cost", "probabilistic", "exact")
 COSTS = ("euclidean", "manhattan")
 TIE_TOL = 1e-9
 _SUFFIX = 8  # best_cost evaluates the last 8 places as one numpy block of 8! = 40320 orders
-_BLOCK = 1 << 14  # probabilistic decodes and costs this many orders per numpy block
-_ROUNDS = 4  # Feistel rounds (Luby-Rackoff: four make a pseudo-random permutation)
-_MAX_PROBABILISTIC = 20  # 20! < 2^62: ranks plus a rotation fit uint64
+_MAX_PROBABILISTIC = MAX_N  # the sampler's limit: 20! < 2^62
 _MAX_EXACT = 22  # held_karp's float32 tables: 0.37 GB traced peak and about 1 s at 22
 # The exact solver's layout (held_karp.solve's low_bits): None leaves it to held_karp. Tests set
 # them to push small instances through the blocked layout that larger ones use.
@@ -247,61 +242,12 @@ def _check_gamma(gamma: float) -> float:
     return float(gamma)
 
 
-def _feistel(x: np.ndarray, keys: np.ndarray, half: int) -> np.ndarray:
-    """A keyed bijection of ``[0, 4^half)``: a balanced Feistel network on unsigned ints.
-
-    The round function is a multiplicative hash (the top ``half`` bits of an odd-constant
-    product, wrapping in the dtype of ``x``), cheap in numpy; four rounds make a pseudo-random
-    permutation (Luby-Rackoff).
-    """
-    bits = 8 * x.dtype.itemsize
-    golden = x.dtype.type(0x9E3779B97F4A7C15 >> (64 - bits))  # odd: a bijective multiplier
-    left, right = x >> half, x & ((1 << half) - 1)
-    for key in keys:
-        left, right = right, left ^ (((right ^ key) * golden) >> (bits - half))
-    return (left << half) | right
-
-
-def _sample_ranks(total: int, count: int, rng: np.random.Generator) -> Iterator[np.ndarray]:
-    """``count`` distinct ranks in ``[0, total)``, in blocks, from O(1) state (see module doc).
-
-    A keyed bijection of ``[0, 4^half)`` (``4^half < 4 * total``) is applied to 0, 1, 2, ...
-    and the images below ``total`` are kept, in that order: distinct because it is a bijection,
-    and all of ``[0, total)`` once every input is used (gamma = 1). A uniformly random rotation
-    modulo ``total`` then makes every rank exactly equally likely to be among the first ``count``.
-    """
-    half = (max(2, (total - 1).bit_length()) + 1) // 2
-    word = np.uint32 if half <= 16 else np.uint64  # 32-bit arithmetic is twice as fast
-    keys = rng.integers(0, 1 << 64, size=_ROUNDS, dtype=np.uint64).astype(word)
-    offset = word(rng.integers(total))
-    start, left = 0, count
-    while left:
-        inputs = np.arange(start, min(start + _BLOCK, 1 << 2 * half), dtype=word)
-        images = _feistel(inputs, keys, half)
-        ranks = images[images < total][:left]
-        start, left = start + _BLOCK, left - len(ranks)
-        ranks += offset  # < 2 * total: no overflow, since 4^half < 2^bits
-        np.subtract(ranks, word(total), out=ranks, where=ranks >= total)
-        if len(ranks):
-            yield ranks
+# The sampler's old private names, kept for tests/test_ordering.py (orders place by place).
+_sample_ranks = sample_ranks
 
 
 def _unrank(ranks: np.ndarray, n: int) -> np.ndarray:
-    """Orders of ``range(n)`` with the given lexicographic ranks, shaped ``(n, len(ranks))``."""
-    perm = np.empty((n, len(ranks)), dtype=np.int8)
-    rest = ranks.astype(np.uint32 if n <= 12 else np.uint64)  # 12! < 2^32: faster division
-    quotient, digit = np.empty_like(rest), np.empty_like(rest)
-    for place in range(n - 1, -1, -1):  # Lehmer digits, least significant (radix 1) first
-        radix = rest.dtype.type(n - place)
-        np.floor_divide(rest, radix, out=quotient)
-        np.multiply(quotient, radix, out=digit)
-        np.subtract(rest, digit, out=digit)
-        perm[place] = digit
-        rest, quotient = quotient, rest
-    for place in range(n - 2, -1, -1):  # digit k = rank of the element among those left
-        later = perm[place + 1 :]
-        np.add(later, np.greater_equal(later, perm[place]).view(np.int8), out=later)
-    return perm
+    return unrank(ranks, n).T
 
 
 def probabilistic(
@@ -333,12 +279,10 @@ def probabilistic(
         return _single(nodes, matrix)
     if n > _MAX_PROBABILISTIC:
         raise ValueError(f"probabilistic handles at most {_MAX_PROBABILISTIC} waypoints, got {n}")
-    total = math.factorial(n)
-    count = max(1, math.ceil(Fraction(total) / Fraction(gamma)))
     first, inner, last = matrix[0, 1:-1], matrix[1:-1, 1:-1].ravel(), matrix[1:-1, -1]
-    best, best_rank = math.inf, None
-    for ranks in _sample_ranks(total, count, np.random.default_rng(rng)):
-        perm = _unrank(ranks, n).astype(np.intp)  # intp: numpy indexes without a cast
+    best, best_rank, count = math.inf, None, 0
+    for ranks, orders in sample_orders(n, gamma, rng):
+        perm, count = orders.T, count + len(ranks)  # (n, len) C-contiguous: costed place by place
         steps = perm[:-1] * n
         steps += perm[1:]
         acc = first.take(perm[0])
@@ -351,7 +295,7 @@ def probabilistic(
         cand, rank = float(acc[k]), int(ranks[k])
         if best_rank is None or _improves(cand, best) or (_ties(cand, best) and rank < best_rank):
             best, best_rank = cand, rank
-    seq = (_unrank(np.array([best_rank]), n)[:, 0].astype(int) + 1).tolist()
+    seq = (unrank(np.array([best_rank]), n)[0] + 1).tolist()
     return OrderResult([nodes[i] for i in seq] + [nodes[-1]], best, count)
 
 

@@ -7,9 +7,9 @@ probabilistic method examines are drawn exactly as it draws them, and those whos
 optimum (exact's) within 1e-9 are counted. The paper averages over 40 iterations; here an
 iteration is a (world, repeat) pair, ``--worlds 10 --repeats 4`` by default.
 
-:func:`count_optimal` reuses :mod:`mwnav.ordering`'s own sampler (``_sample_ranks`` and
-``_unrank``, seeded as :func:`mwnav.ordering.probabilistic` seeds them) so that the counted sample
-is the examined sample; the tests check that its best order has probabilistic's cost.
+:func:`count_optimal` draws its sample with :func:`mwnav.permutations.sample_orders`, the sampler
+:func:`mwnav.ordering.probabilistic` examines, so that the counted sample is the examined sample;
+the tests check that its best order has probabilistic's cost.
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ import argparse
 import math
 import time
 from collections.abc import Sequence
-from fractions import Fraction
 from functools import partial
 from pathlib import Path
 
@@ -35,6 +34,7 @@ from mwnav.experiments.command import (
 from mwnav.experiments.report import cost_note, markdown_report, plot_against_gamma
 from mwnav.experiments.runner import Task
 from mwnav.experiments.table2 import TOL, instance
+from mwnav.permutations import sample_orders
 
 __all__ = ["main", "build_parser", "count_optimal", "make_tasks", "run_task", "aggregate"]
 
@@ -92,13 +92,9 @@ def count_optimal(
     if n == 0:
         cost = float(matrix[0, -1])
         return int(abs(cost - optimum) <= tol), 1, cost
-    total = math.factorial(n)
-    # The same count and the same generator protocol as ordering.probabilistic.
-    count = max(1, math.ceil(Fraction(total) / Fraction(float(gamma))))
-    generator = np.random.default_rng(rng)
     hits, examined, best = 0, 0, math.inf
-    for ranks in ordering._sample_ranks(total, count, generator):
-        perm = ordering._unrank(ranks, n).astype(np.intp) + 1  # rows: places; node indices
+    for ranks, orders in sample_orders(n, gamma, rng):  # what ordering.probabilistic examines
+        perm = orders.T + 1  # rows: places; node indices
         legs = np.vstack([np.zeros(len(ranks), np.intp), perm, np.full(len(ranks), n + 1)])
         costs = matrix[legs[:-1], legs[1:]].sum(axis=0)
         hits += int(np.count_nonzero(np.abs(costs - optimum) <= tol))
