@@ -33,8 +33,13 @@ __all__ = ["RealTimeIteration", "RTI_DEFAULTS"]
 #: Options of the ``"rti"`` solver; ``MPCConfig.solver_options`` is merged over these.
 RTI_DEFAULTS: dict[str, Any] = {
     "max_iter": 1,  # SQP steps per warm-started tick: 1 is the real-time iteration
+    "max_iter_jump": 3,  # steps at most when a step was large (the problem jumped)
+    "jump_step": 0.2,  # "large": the first control's step above this (m/s, rad/s)
     "max_iter_cold": 30,  # steps when there is no previous plan (first tick, after reset)
     "tol": 1e-8,  # stop early when max |step| falls below this
+    "line_search": True,  # backtrack on an l1 merit function (why: see _merit_step)
+    "backtracks": 4,  # halvings of a step at most: the shortest step is 1/16 of the QP's
+    "armijo": 1e-4,  # sufficient-decrease fraction of the merit's directional derivative
     "inf": 1e4,  # HPIPM bounds every variable; 1e4 stands for "unbounded" (metres, radians)
     "hpipm": {"mode": "speed_abs", "iter_max": 50},  # absolute tolerances: the fastest mode
 }
@@ -80,7 +85,14 @@ class RealTimeIteration:
             )
         self.max_iter = int(opts["max_iter"])
         self.max_iter_cold = int(opts["max_iter_cold"])
+        self.max_iter_jump = int(opts["max_iter_jump"])
+        self.jump_step = float(opts["jump_step"])
+        self._u0 = slice(nx, nx + nu)
+
         self.tol = float(opts["tol"])
+        self.line_search = bool(opts["line_search"])
+        self.backtracks = int(opts["backtracks"])
+        self.armijo = float(opts["armijo"])
         if self.max_iter < 1 or self.max_iter_cold < 1:
             raise ValueError(
                 "MPCConfig.solver_options: 'max_iter' and 'max_iter_cold' must be >= 1"
@@ -116,6 +128,14 @@ class RealTimeIteration:
         for i, array in enumerate(self._lin.outputs):
             self._qp.bind_input(i, array)
         self._w, self._p = self._lin.inputs
+        # The l1 merit's two parts: the cost and the constraint violation.
+        lbg_dyn_dm, ubg_dyn_dm = ca.DM(lbg_dyn), ca.DM(ubg_dyn)
+        violation = ca.sum1(ca.fabs(w[:nx] - p[:nx])) + ca.sum1(
+            ca.fmax(0, lbg_dyn_dm - dyn) + ca.fmax(0, dyn - ubg_dyn_dm)
+        )
+        self._merit = Buffered(ca.Function("rti_merit", [w, p], [f, violation]))
+        self._merit.bind_input(1, self._p)
+        self._grad = self._lin.outputs[1]
 
     def solve(self, guess: np.ndarray, p: np.ndarray, *, cold: bool) -> tuple:
         """Run SQP steps from ``guess`` for parameters ``p``.
@@ -129,7 +149,7 @@ class RealTimeIteration:
         """
         w, dw = self._w, self._qp.outputs[0]
         w[:], self._p[:] = guess, p
-        budget = self.max_iter_cold if cold else self.max_iter
+        budget = self.max_iter_cold if cold else max(self.max_iter, self.max_iter_jump)
         status = "rti_step"
         for iteration in range(1, budget + 1):
             self._lin()
@@ -139,8 +159,47 @@ class RealTimeIteration:
                 code = int(stats.get("return_status", -1))
                 name = _HPIPM_STATUS.get(code, "unknown")
                 return w.copy(), False, f"qp_failed: hpipm {name} ({code})", iteration
-            w += dw
-            if np.max(np.abs(dw)) <= self.tol:
+            alpha = self._merit_step(w, dw) if self.line_search else 1.0
+            w += alpha * dw
+            size = alpha * float(np.max(np.abs(dw)))
+            # The first control's step: the command sent now (the tail of a shifted guess
+            # always moves when a corner enters the window, so the whole step would not do).
+            command_step = alpha * float(np.max(np.abs(dw[self._u0])))
+            if size <= self.tol:
                 status = "converged"
                 break
+            if (
+                not cold
+                and iteration >= self.max_iter
+                and (command_step <= self.jump_step or iteration >= self.max_iter_jump)
+            ):
+                break
         return w.copy(), True, status, iteration
+
+    def _merit_step(self, w: np.ndarray, dw: np.ndarray) -> float:
+        """The step length along ``dw``: 1, or halved until the l1 merit decreases enough.
+
+        Why: the Gauss-Newton Hessian drops the constraints' curvature, which is large when the
+        reference runs far ahead of what the robot can reach (the navigator's sparse straight
+        windows ask for ~3 m/s) and the multipliers are big. Full steps then overshoot the yaw
+        and, iterated, flip the turn rate between its limits; a merit function
+        ``J + mu * |c|_1`` with ``mu`` above the QP's multipliers rejects such steps.
+        """
+        if np.max(np.abs(dw)) <= 1e-2:  # near the solution: full steps converge, and merit
+            return 1.0  # differences there are round-off, which would reject good steps
+        merit = self._merit
+        merit.inputs[0][:] = w
+        merit()
+        cost, violation = float(merit.outputs[0][0]), float(merit.outputs[1][0])
+        mu = 2.0 * float(np.max(np.abs(self._qp.outputs[2]), initial=0.0)) + 1.0
+        phi = cost + mu * violation
+        slope = float(self._grad @ dw) - mu * violation  # directional derivative along dw
+        alpha = 1.0
+        for _ in range(self.backtracks):
+            merit.inputs[0][:] = w + alpha * dw
+            merit()
+            trial = float(merit.outputs[0][0]) + mu * float(merit.outputs[1][0])
+            if trial <= phi + self.armijo * alpha * min(slope, 0.0):
+                break
+            alpha *= 0.5
+        return alpha
