@@ -35,7 +35,7 @@ RTI_DEFAULTS: dict[str, Any] = {
     "max_iter": 1,  # SQP steps per warm-started tick: 1 is the real-time iteration
     # Closed-loop robustness, off by default so that "rti" is the plain real-time iteration:
     # {"line_search": True, "max_iter_jump": 3} cut mission collisions on worlds 0-29 from 9 to 1
-    # (README), at ~0.42 ms instead of ~0.31 ms per solve at N = 20 and a larger first-control
+    # (README), at ~0.44 ms instead of ~0.36 ms per solve at N = 20 and a larger first-control
     # difference to IPOPT on the benchmark's tracking sequence (~1e-1 instead of ~3e-4).
     "max_iter_jump": 1,  # steps at most when a step was large (the problem jumped)
     "jump_step": 0.2,  # "large": the first control's step above this (m/s, rad/s)

@@ -62,6 +62,10 @@ def configurations(jit: bool) -> list[tuple[str, MPCConfig]]:
         compiled = replace(base, solver="fatrop", solver_options={"jit": True})
         rows.append(("multiple / fatrop+jit / warm", compiled))
     rows.append(("multiple / rti (1 SQP step) / warm", replace(base, solver="rti")))
+    robust = {"line_search": True, "max_iter_jump": 3}
+    rows.append(
+        ("multiple / rti + line search / warm", replace(base, solver="rti", solver_options=robust))
+    )
     converged = replace(base, solver="rti", solver_options={"max_iter": 20})
     rows.append(("multiple / GN-SQP to 1e-8 (rti, max_iter=20) / warm", converged))
     return rows
