@@ -34,6 +34,7 @@ from mwnav.paths import (
     build_reference_path,
     nearest_index,
     reference_window,
+    resample_window,
 )
 from mwnav.robot import DiffDrive
 from mwnav.world import Task
@@ -69,6 +70,10 @@ class NavigatorConfig:
         Recovery: drive backwards at ``backoff_speed`` (m/s, negative) for ``backoff_time`` s.
     max_fallbacks : int
         Consecutive solver failures served from the shifted previous plan before stopping.
+    resample_window : bool
+        Beyond the paper: space the MPC's reference points at ``cruise_speed * dt`` along the
+        path instead of using consecutive path points (see :func:`mwnav.paths.resample_window`).
+        Off by default, so that adaptive resolution has the paper's effect on the references.
     gps_gain, imu_gain : float
         Complementary filter of the pose estimate: each tick the pose is predicted from the last
         command (dead reckoning), then moved this fraction of the way towards the GPS position
@@ -87,6 +92,7 @@ class NavigatorConfig:
     backoff_time: float = 1.0
     backoff_speed: float = -0.2
     max_fallbacks: int = 3
+    resample_window: bool = False
     gps_gain: float = 1.0
     imu_gain: float = 1.0
 
@@ -338,11 +344,14 @@ class Navigator:
         window = reference_window(
             self.path,
             pose,
-            horizon,
+            4 * horizon if self.config.resample_window else horizon,
             start_index=self._first_point_ahead(pose),
             turn_correction=self.features.turn_correction,
             threshold=self.config.path.turn_threshold,
         )
+        if self.config.resample_window:
+            spacing = self.config.cruise_speed * self.mpc.config.dt
+            window = resample_window(window, spacing, horizon)
         self.window = window
         # Reference speed along distinct points, zero where the window is padded with its end,
         # and scaled down while the robot faces away from the path: asking for cruise speed

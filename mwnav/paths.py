@@ -28,6 +28,7 @@ __all__ = [
     "heading_change",
     "nearest_index",
     "reference_window",
+    "resample_window",
 ]
 
 Cell = tuple[int, int]
@@ -372,3 +373,38 @@ def heading_change(window: ArrayLike) -> float:
     w = np.asarray(window, dtype=float)
     yaw = w[:, 2] if w.ndim == 2 else w
     return float(np.abs(np.diff(yaw)).sum())
+
+
+def resample_window(window: ArrayLike, spacing: float, horizon: int) -> np.ndarray:
+    """Resample a reference window at equal arc-length ``spacing``: ``horizon`` points (x, y, yaw).
+
+    Beyond the paper: its windows are consecutive path points, whatever their spacing, so with
+    sparse points (adaptive resolution on a straight run: 0.5 m apart) stage k of the MPC is asked
+    to be k * 0.5 m ahead, several times what the robot can drive in k steps. Spacing the points
+    at ``cruise_speed * dt`` makes the references reachable in time. Each new point takes the yaw
+    of the segment it lies on; past the end the last point is repeated.
+
+    Examples
+    --------
+    An L-shaped window; as in a :class:`ReferencePath`, each point's yaw is the direction of
+    the segment leaving it, so the corner already carries the new heading:
+
+    >>> w = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, np.pi / 2], [1.0, 1.0, np.pi / 2]])
+    >>> resample_window(w, 0.5, 6).round(3)
+    array([[0.   , 0.   , 0.   ],
+           [0.5  , 0.   , 0.   ],
+           [1.   , 0.   , 1.571],
+           [1.   , 0.5  , 1.571],
+           [1.   , 1.   , 1.571],
+           [1.   , 1.   , 1.571]])
+    """
+    window = np.asarray(window, dtype=float)
+    if window.ndim != 2 or window.shape[1] != 3 or len(window) == 0:
+        raise ValueError(f"window must have shape (M, 3), got {window.shape}")
+    if not spacing > 0 or horizon < 1:
+        raise ValueError(f"spacing must be > 0 and horizon >= 1, got {spacing} and {horizon}")
+    arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(window[:, :2], axis=0).T))]
+    s = np.minimum(spacing * np.arange(horizon), arc[-1])
+    on = np.clip(np.searchsorted(arc, s, side="right") - 1, 0, len(window) - 1)
+    x, y = np.interp(s, arc, window[:, 0]), np.interp(s, arc, window[:, 1])
+    return np.column_stack([x, y, window[on, 2]])

@@ -158,3 +158,11 @@ def test_success_is_judged_against_the_ground_truth(monkeypatch):
     assert result.metrics.reached[-1] == (4, 4) and result.metrics.collisions == 0
     assert result.metrics.unreachable == [(2, 2)]
     assert not result.metrics.success
+
+
+def test_time_consistent_window_option_completes_with_the_rti_solver():
+    from mwnav.navigator import NavigatorConfig
+
+    config = MissionConfig(navigator=NavigatorConfig(resample_window=True))
+    result = simulate(_regression_world(), mpc=MPCConfig(solver="rti"), config=config)
+    assert result.metrics.success and result.metrics.cte_rms < 0.06

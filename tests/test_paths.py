@@ -252,3 +252,18 @@ def test_heading_change():
     w = reference_window(p, (5.3, 0.5, 0.0), 6, start_index=t - 2)
     assert heading_change(w) == pytest.approx(PI / 2)
     assert heading_change(w[:2]) == 0.0
+
+
+def test_resample_window_spaces_points_evenly_along_the_path():
+    from mwnav.paths import resample_window
+
+    cells = [(0, 0), (1, 0), (2, 0), (2, 1), (2, 2)]
+    path = build_reference_path(cells, config=PathConfig(), adaptive=True)
+    raw = reference_window(path, np.array([0.5, 0.5, 0.0]), 40, start_index=0)
+    window = resample_window(raw, 0.1, 20)
+    steps = np.hypot(*np.diff(window[:, :2], axis=0).T)
+    # Equal spacing along the path; a step that cuts the corner is shorter than its arc.
+    assert np.all(steps <= 0.1 + 1e-9) and np.sum(steps > 0.1 - 1e-9) >= 17
+    assert np.all(np.abs(np.diff(window[:, 2])) < np.pi)
+    with pytest.raises(ValueError, match="spacing"):
+        resample_window(raw, 0.0, 20)
