@@ -24,12 +24,12 @@ from mwnav.adaptive import Features
 from mwnav.events import Event, EventKind
 from mwnav.metrics import Metrics, cross_track_error, jerk_paper, jerk_true, rms
 from mwnav.mpc import MPCConfig
-from mwnav.navigator import Navigator, NavigatorConfig, TickTimes
+from mwnav.navigator import Navigator, NavigatorConfig
 from mwnav.robot import DiffDrive
 from mwnav.sim import SimConfig, Simulator
 from mwnav.world import GridWorld
 
-__all__ = ["MissionConfig", "MissionResult", "Trajectory", "simulate"]
+__all__ = ["MissionConfig", "MissionResult", "Trajectory", "simulate", "under_test"]
 
 Cell = tuple[int, int]
 
@@ -102,8 +102,9 @@ class MissionResult:
         The cells the known map blocked from the LiDAR.
     metrics : Metrics
         The paper's metrics for this mission.
-    times : TickTimes
-        Wall-clock seconds spent in mapping, planning and MPC (and ``physics``), summed.
+    times : dict
+        Wall-clock seconds summed over the mission: ``mapping``, ``planning``, ``mpc``,
+        ``physics`` and ``wall``, and the number of ``ticks``.
     """
 
     world: GridWorld
@@ -260,6 +261,3 @@ def _result(world, sim, nav, rows, references, cte, dt, wall, physics) -> Missio
 def under_test() -> bool:
     """True under ``make test`` (``MWNAV_TEST_MODE=1``): notebooks shorten their long loops."""
     return os.environ.get("MWNAV_TEST_MODE", "") not in ("", "0")
-
-
-__all__ += ["TickTimes", "under_test"]

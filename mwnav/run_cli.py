@@ -14,11 +14,10 @@ import argparse
 import sys
 from pathlib import Path
 
+from mwnav.ordering import METHODS
 from mwnav.world import GridWorld, InvalidWorld
 
 __all__ = ["main", "build_parser"]
-
-METHODS = ("greedy", "best_cost", "probabilistic", "exact")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -32,7 +32,7 @@ import numpy as np
 from mwnav import ordering
 from mwnav.world import GridWorld
 
-METHODS = ("greedy", "best_cost", "probabilistic", "exact")
+METHODS = ordering.METHODS
 _SLOW = 1.0  # s: a call slower than this is not repeated
 
 
