@@ -3,7 +3,8 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.mwnav-installed
-export MPLBACKEND := Agg
+# Extra options for `make lab`, e.g. LAB_ARGS="--no-browser --port=8899" (the browser test uses it).
+LAB_ARGS ?=
 
 .PHONY: setup demo test lint format lab bench clean
 
@@ -26,15 +27,16 @@ demo: setup
 test: setup
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
-	MWNAV_TEST_MODE=1 $(PY) -m pytest --doctest-modules --nbval-lax --nbval-current-env \
+	MPLBACKEND=Agg MWNAV_TEST_MODE=1 $(PY) -m pytest --doctest-modules --nbval-lax --nbval-current-env \
 		mwnav tests notebooks
 
 lint:
 	$(VENV)/bin/ruff check --fix .
 	$(VENV)/bin/ruff format .
 
+## The lessons in JupyterLab. No matplotlib backend is forced: the kernel draws figures inline.
 lab: setup
-	$(VENV)/bin/jupyter lab notebooks/
+	$(VENV)/bin/jupyter lab $(LAB_ARGS) notebooks/
 
 bench: setup
 	$(VENV)/bin/mwnav bench ordering
