@@ -1,4 +1,4 @@
-"""Helpers that make small CasADi problems fast from Python (used by ``mwnav.mpc``).
+"""Helpers that make small CasADi problems fast from Python (used by :class:`mwnav.mpc.MPC`).
 
 - :class:`Buffered`: evaluate a Function in place on numpy arrays. Calling a Function with numpy
   arguments converts each one to a ``DM`` first (about 60 us apiece on the test machine), which is
@@ -39,7 +39,7 @@ class Buffered:
     --------
     >>> import casadi as ca
     >>> x = ca.SX.sym("x", 2)
-    >>> double = mwnav.casadi_tools.Buffered(ca.Function("double", [x], [2 * x]))
+    >>> double = mwnav.mpc.casadi_tools.Buffered(ca.Function("double", [x], [2 * x]))
     >>> double.inputs[0][:] = [1.0, 2.0]
     >>> double(), double.outputs[0]
     (0, array([2., 4.]))
@@ -128,7 +128,7 @@ def merge_options(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str,
 
     Examples
     --------
-    >>> mwnav.casadi_tools.merge_options({"ipopt": {"sb": "yes"}}, {"ipopt.max_iter": 5})
+    >>> mwnav.mpc.casadi_tools.merge_options({"ipopt": {"sb": "yes"}}, {"ipopt.max_iter": 5})
     {'ipopt': {'sb': 'yes', 'max_iter': 5}}
     """
     out = {k: dict(v) if isinstance(v, Mapping) else v for k, v in base.items()}

@@ -14,166 +14,25 @@ The initial state, the N reference states and controls, and the five weights are
 online without a rebuild (Section IV-E1). ``MPC.builds`` counts NLP builds.
 
 Solvers: ``"ipopt"`` (the paper's), ``"fatrop"`` (an interior point method on the OCP structure,
-detected from the stage-wise order of variables and constraints) and ``"rti"`` (:mod:`mwnav.rti`).
+detected from the stage-wise order of variables and constraints) and ``"rti"``
+(:mod:`mwnav.mpc.rti`).
 ``solver_options={"jit": True}`` compiles the NLP to C once, cached (``~/.cache/mwnav/jit``).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
-from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
-from mwnav.casadi_tools import Buffered, compile_cached, merge_options
-from mwnav.robot import INTEGRATORS, DiffDrive, step
-from mwnav.rti import RTI_DEFAULTS, RealTimeIteration
+from mwnav.mpc.casadi_tools import Buffered, compile_cached
+from mwnav.mpc.config import JIT_KEYS, NU, NW, NX, MPCConfig, MPCSolution
+from mwnav.mpc.rti import RealTimeIteration
+from mwnav.robot import DiffDrive, step
 
-__all__ = ["MPC", "MPCConfig", "MPCSolution"]
-
-SHOOTINGS, SOLVERS = ("multiple", "single"), ("ipopt", "fatrop", "rti")
-NX, NU, NW = 3, 2, 5
-# Quiet, and capped at 100 iterations: a tick never waits for a runaway solve. (fatrop's mu_init
-# 1e-4 saves 1 iteration in 5 warm but stalls it on active bounds: left at its default.)
-_FATROP = {"print_time": False, "structure_detection": "auto"}  # OCP structure from the layout
-_DEFAULTS: dict[str, dict[str, Any]] = {
-    "ipopt": {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 100}},
-    "fatrop": {**_FATROP, "fatrop": {"print_level": 0, "max_iter": 100}},
-    "rti": RTI_DEFAULTS,
-}
-_JIT_KEYS = {"jit": False, "jit_cache": None, "jit_flags": ("-O1",)}  # mwnav's, not CasADi's
-
-
-def _numbers(value: Any, name: str, size: int) -> tuple[float, ...]:
-    try:
-        out = tuple(float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"MPCConfig.{name} must be a sequence of numbers, got {value!r}") from None
-    if not all(np.isfinite(out)):
-        raise ValueError(f"MPCConfig.{name} must be finite, got {value!r}")
-    if name.endswith("bounds") and (len(out) != 2 or out[0] >= out[1]):
-        raise ValueError(f"MPCConfig.{name} must be (lo, hi) with lo < hi, got {value!r}")
-    if not name.endswith("bounds") and (len(out) != size or min(out) < 0):
-        raise ValueError(f"MPCConfig.{name} must be {size} non-negative numbers, got {value!r}")
-    return out
-
-
-@dataclass(frozen=True)
-class MPCConfig:
-    """Settings of the MPC, validated on construction (``ValueError`` naming the field).
-
-    Parameters
-    ----------
-    horizon : int
-        Prediction horizon N (stages).
-    dt : float
-        Sampling time of the prediction (s).
-    shooting : {"multiple", "single"}
-        Transcription (eq. 8-9 or eq. 6-7).
-    integrator : {"rk4", "euler"}
-        Discretisation of eq. 11 (classical RK4, not eq. 14 as printed).
-    Q, R : tuple
-        Default weights ``(qx, qy, qyaw)`` and ``(rv, rw)`` of eq. 13, non-negative.
-    v_bounds, w_bounds : tuple
-        ``(lo, hi)`` of the linear (m/s) and angular (rad/s) speed; clipped to the robot's limits.
-    solver : {"ipopt", "fatrop", "rti"}
-        NLP solver; fatrop and rti need multiple shooting. fatrop 1.1.8 stalls (max_iter) when a
-        speed bound and a wheel limit are active at once; ``wheel_limits=False`` avoids that.
-    solver_options : dict
-        Merged over mwnav's defaults for the solver (quiet output); nested dicts or dotted keys
-        (``{"ipopt.max_iter": 5}``). ``"jit": True`` compiles the NLP (ipopt, fatrop).
-    warm_start : bool
-        Start each solve from the previous plan shifted by one step.
-    wheel_limits : bool
-        Also bound each wheel's rim speed, ``|v -+ w L / 2| <= r * max_wheel_speed``.
-
-    Examples
-    --------
-    >>> mwnav.MPCConfig(horizon=10).weights
-    (10.0, 10.0, 1.0, 1.0, 0.1)
-    >>> mwnav.MPCConfig(v_bounds=(1.0, 0.0))
-    Traceback (most recent call last):
-    ...
-    ValueError: MPCConfig.v_bounds must be (lo, hi) with lo < hi, got (1.0, 0.0)
-    """
-
-    horizon: int = 20
-    dt: float = 0.15
-    shooting: str = "multiple"
-    integrator: str = "rk4"
-    Q: tuple[float, float, float] = (10.0, 10.0, 1.0)
-    R: tuple[float, float] = (1.0, 0.1)
-    v_bounds: tuple[float, float] = (-0.2, 0.8)
-    w_bounds: tuple[float, float] = (-2.0, 2.0)
-    solver: str = "ipopt"
-    solver_options: dict[str, Any] = field(default_factory=dict)
-    warm_start: bool = True
-    wheel_limits: bool = True
-
-    def __post_init__(self) -> None:
-        if isinstance(self.horizon, bool) or not isinstance(self.horizon, int | np.integer):
-            raise ValueError(f"MPCConfig.horizon must be an int, got {self.horizon!r}")
-        if self.horizon < 1:
-            raise ValueError(f"MPCConfig.horizon must be >= 1, got {self.horizon}")
-        if not (isinstance(self.dt, int | float) and np.isfinite(self.dt) and self.dt > 0):
-            raise ValueError(f"MPCConfig.dt must be a positive finite number, got {self.dt!r}")
-        choices = {"shooting": SHOOTINGS, "integrator": INTEGRATORS, "solver": SOLVERS}
-        for name, allowed in choices.items():
-            if (value := getattr(self, name)) not in allowed:
-                raise ValueError(f"MPCConfig.{name} must be one of {allowed}, got {value!r}")
-        for name, size in (("Q", 3), ("R", 2), ("v_bounds", 2), ("w_bounds", 2)):
-            object.__setattr__(self, name, _numbers(getattr(self, name), name, size))
-        if self.solver in ("fatrop", "rti") and self.shooting != "multiple":
-            raise ValueError(
-                f"MPCConfig.solver={self.solver!r} exploits the stage structure of multiple "
-                "shooting; use shooting='multiple' (or solver='ipopt' for single shooting)"
-            )
-        if not isinstance(self.solver_options, Mapping):
-            raise ValueError(
-                f"MPCConfig.solver_options must be a dict, got {type(self.solver_options).__name__}"
-            )
-        object.__setattr__(self, "solver_options", dict(self.solver_options))
-        for name in ("warm_start", "wheel_limits"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"MPCConfig.{name} must be a bool, got {getattr(self, name)!r}")
-
-    def __hash__(self) -> int:  # solver_options is a dict: hash its repr, so configs can be keys
-        return hash(repr(self))
-
-    @property
-    def weights(self) -> tuple[float, float, float, float, float]:
-        """The default weights ``(qx, qy, qyaw, rv, rw)``."""
-        return (*self.Q, *self.R)
-
-    def options(self) -> dict[str, Any]:
-        """The solver options: mwnav's defaults for ``solver`` with ``solver_options`` merged in."""
-        return merge_options(_DEFAULTS[self.solver], self.solver_options)
-
-
-@dataclass(frozen=True)
-class MPCSolution:
-    """One solve: the plan and how it was found.
-
-    ``u`` (N, 2) controls ``(v, w)``; ``x`` (N+1, 3) predicted states from the initial state;
-    ``success``; the solver's ``status``; ``iterations``; ``solve_time`` (s, the solver's call).
-    When ``success`` is False the plan is the previous one shifted by one step with a stop
-    appended (all zeros when there was none): a safe command, never an exception.
-    """
-
-    u: np.ndarray
-    x: np.ndarray
-    success: bool
-    status: str
-    iterations: int
-    solve_time: float
-
-    @property
-    def command(self) -> tuple[float, float]:
-        """The first control ``(v, w)``: what to send to the robot now."""
-        return float(self.u[0, 0]), float(self.u[0, 1])
+__all__ = ["MPC"]
 
 
 class MPC:
@@ -272,7 +131,7 @@ class MPC:
             )
         else:
             opts = cfg.options()
-            jit = {key: opts.pop(key, default) for key, default in _JIT_KEYS.items()}
+            jit = {key: opts.pop(key, default) for key, default in JIT_KEYS.items()}
             if cfg.solver == "fatrop":
                 opts["equality"] = equality
             self._solver = ca.nlpsol("mpc", cfg.solver, nlp, opts)

@@ -3,8 +3,8 @@
 The RTI of Diehl et al. does not solve the MPC's NLP to convergence at every tick. It linearises the
 NLP once around the previous plan shifted by one step and solves the resulting QP; the solution it
 tracks moves little between ticks, so one Newton-type step per tick follows it closely. Everything
-is derived from the *same* multiple-shooting NLP that IPOPT and fatrop solve (``mwnav.mpc`` builds
-it), so the three share one transcription:
+is derived from the *same* multiple-shooting NLP that IPOPT and fatrop solve
+(:mod:`mwnav.mpc.controller` builds it), so the three share one transcription:
 
 - Hessian: the Gauss-Newton one, the Hessian of the cost alone. With multiple shooting the cost
   of eq. 13 is quadratic in the decision variables, so this is exact for the cost and only drops
@@ -26,7 +26,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from mwnav.casadi_tools import Buffered
+from mwnav.mpc.casadi_tools import Buffered
 
 __all__ = ["RealTimeIteration", "RTI_DEFAULTS"]
 
