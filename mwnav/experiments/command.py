@@ -76,9 +76,10 @@ def add_cost_argument(parser: argparse.ArgumentParser) -> None:
     """``--cost``: the distance between waypoints of the ordering experiments."""
     parser.add_argument(
         "--cost",
-        choices=("euclidean", "manhattan"),
-        default="euclidean",
-        help="distance between waypoints (default euclidean, the paper's)",
+        choices=("hops", "euclidean", "manhattan"),
+        default="hops",
+        help="distance between waypoints: grid steps on the true obstacle map (hops, the "
+        "default: the paper's distance between nodes), straight line (eq. 1-2) or Manhattan",
     )
 
 

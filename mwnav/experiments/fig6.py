@@ -1,10 +1,16 @@
-"""Fig. 6: accuracy and relative computation of the probabilistic method against gamma.
+"""Fig. 6: accuracy and relative computation time of the probabilistic method against gamma.
 
 For each number of waypoints N (start and goal included, as in :mod:`mwnav.experiments.table2`)
 and each gamma, the probabilistic method runs ``--repeats`` times on each world with different
-seeds. Accuracy is the share of runs that reach the optimum (exact's cost, within 1e-9);
-relative computation is the number of orders examined, and the wall time, as a percentage of
-gamma = 1 (the whole space, i.e. best_cost), as the paper's dotted lines show.
+seeds. Accuracy is the share of runs that reach the optimum (exact's cost, within 1e-9).
+
+The paper's dotted line is the relative computation, which it describes as falling
+exponentially and then levelling off: a time. So the dotted line here is the measured time,
+the median time of probabilistic(gamma) over the median time of best_cost (the paper's BCP, one
+run per world) at the same N. The share of orders examined, ``ceil(n!/gamma)/n!`` (1/gamma up
+to rounding), is drawn beside it as a thin grey line labelled as such: the time falls more
+slowly than the share wherever fixed per-call work (costing the tour matrix, decoding random
+ranks) is not negligible against the orders themselves.
 """
 
 from __future__ import annotations
@@ -25,7 +31,7 @@ from mwnav.experiments.command import (
     run_experiment,
     sweep_tasks,
 )
-from mwnav.experiments.report import cost_note, markdown_report, plot_against_gamma
+from mwnav.experiments.report import cost_note, markdown_report, saved_figure
 from mwnav.experiments.runner import Task
 from mwnav.experiments.table2 import TOL, optima, ordering_task, run_task
 
@@ -40,13 +46,14 @@ def make_tasks(
     *,
     gammas: Sequence[float],
     repeats: int,
-    cost: str = "euclidean",
+    cost: str = "hops",
 ) -> list[Task]:
-    """Per N and world: exact (the reference) and ``repeats`` probabilistic runs per gamma."""
+    """Per N and world: exact (the optimum), best_cost (the time reference), probabilistic runs."""
     tasks = []
     for n in waypoints:
         for seed in seeds:
             tasks.append(ordering_task(EXPERIMENT, seed, "exact", n, cost=cost))
+            tasks.append(ordering_task(EXPERIMENT, seed, "best_cost", n, cost=cost))
             tasks += [
                 ordering_task(EXPERIMENT, seed, "probabilistic", n, gamma=g, repeat=r, cost=cost)
                 for g in gammas
@@ -56,7 +63,12 @@ def make_tasks(
 
 
 def aggregate(rows: Sequence[dict]) -> list[dict]:
-    """Per N and gamma: accuracy (%), examined and time relative to gamma = 1 (%)."""
+    """Per N and gamma: accuracy (%), orders examined (% of gamma = 1), time (% of best_cost).
+
+    Times are medians over the runs (one call each), so that a run slowed by another process on
+    the machine does not move the curve; ``relative_time_pct`` is the median time of the
+    probabilistic runs over the median time of best_cost on the same worlds.
+    """
     best = optima(rows)
     prob = [r for r in rows if r["method"] == "probabilistic"]
     out = []
@@ -66,13 +78,16 @@ def aggregate(rows: Sequence[dict]) -> list[dict]:
             for g in sorted({r["gamma"] for r in prob if r["n"] == n})
         }
         if 1.0 not in at:
-            raise ValueError(f"fig6 needs gamma = 1 (the reference) for N={n}")
+            raise ValueError(f"fig6 needs gamma = 1 (the whole space) for N={n}")
+        bcp = [r["time_s"] for r in rows if r["method"] == "best_cost" and r["n"] == n]
+        if not bcp:
+            raise ValueError(f"fig6 needs best_cost runs (the time reference) for N={n}")
         base_examined = np.mean([r["examined"] for r in at[1.0]])
-        base_time = np.mean([r["time_s"] for r in at[1.0]])
+        base_time = float(np.median(bcp))
         for gamma, mine in at.items():
             ok = [abs(r["tour_cost"] - best[(n, r["world_seed"])]) <= TOL for r in mine]
             examined = float(np.mean([r["examined"] for r in mine]))
-            seconds = float(np.mean([r["time_s"] for r in mine]))
+            seconds = float(np.median([r["time_s"] for r in mine]))
             out.append(
                 {
                     "waypoints": n,
@@ -80,7 +95,8 @@ def aggregate(rows: Sequence[dict]) -> list[dict]:
                     "accuracy_pct": 100.0 * float(np.mean(ok)),
                     "examined": examined,
                     "relative_examined_pct": 100.0 * examined / base_examined,
-                    "mean_time_s": seconds,
+                    "median_time_s": seconds,
+                    "best_cost_median_time_s": base_time,
                     "relative_time_pct": 100.0 * seconds / base_time,
                     "runs": len(mine),
                 }
@@ -88,7 +104,7 @@ def aggregate(rows: Sequence[dict]) -> list[dict]:
     return out
 
 
-def markdown(table: Sequence[dict], *, cost: str = "euclidean") -> str:
+def markdown(table: Sequence[dict], *, cost: str = "hops") -> str:
     """One row per gamma; accuracy and relative computation per N; the paper's claims below."""
     ns = sorted({r["waypoints"] for r in table})
     by = {(r["waypoints"], r["gamma"]): r for r in table}
@@ -112,7 +128,9 @@ def markdown(table: Sequence[dict], *, cost: str = "euclidean") -> str:
         body.append(cells)
     notes = [
         "Accuracy: share of runs whose cost equals the optimum (exact's) within "
-        f"{TOL:g}; examined and time are relative to gamma = 1 (the whole space).",
+        f"{TOL:g}. examined %: orders examined relative to gamma = 1 (the whole space), i.e. "
+        "1/gamma up to rounding. time %: median wall time of probabilistic(gamma) over the "
+        "median time of best_cost (the paper's BCP) on the same worlds, one call per run.",
         "N counts the start and the goal (N - 2 intermediate waypoints), as in Table II.",
         cost_note(cost),
     ]
@@ -131,17 +149,33 @@ def markdown(table: Sequence[dict], *, cost: str = "euclidean") -> str:
 
 
 def plot(table: Sequence[dict], path: Path) -> Path:
-    """Accuracy (solid) and relative examined orders (dotted) against gamma, a colour per N."""
-    return plot_against_gamma(
-        table,
-        path,
-        solid="accuracy_pct",
-        dotted="relative_examined_pct",
-        xlabel="gamma (search-space limiting factor)",
-        ylabel="%",
-        ylim=(-5, 105),
-        title="accuracy (solid) and computation relative to gamma = 1 (dotted)",
-    )
+    """Accuracy (solid) and relative time (dotted) per N, and the examined share (grey)."""
+    with saved_figure(path, figsize=(6.5, 4.5)) as fig:
+        ax = fig.subplots()
+        for k, n in enumerate(sorted({r["waypoints"] for r in table})):
+            rows = sorted((r for r in table if r["waypoints"] == n), key=lambda r: r["gamma"])
+            g = [r["gamma"] for r in rows]
+            ax.plot(g, [r["accuracy_pct"] for r in rows], "o-", color=f"C{k}", label=f"N = {n}")
+            ax.plot(g, [r["relative_time_pct"] for r in rows], ":", color=f"C{k}")
+        gammas = sorted({r["gamma"] for r in table})
+        ax.plot(
+            gammas,
+            [100.0 / g for g in gammas],
+            "-",
+            color="0.6",
+            lw=1,
+            label="orders examined (1/gamma)",
+        )
+        ax.plot([], [], "k:", label="time / best_cost time")
+        top = max([105.0, *(r["relative_time_pct"] * 1.05 for r in table)])
+        ax.set(
+            xlabel="gamma (search-space limiting factor)",
+            ylabel="%",
+            ylim=(-5, top),
+            title="accuracy (solid) and computation time relative to best_cost (dotted)",
+        )
+        ax.legend(fontsize="small")
+    return path
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -31,24 +31,16 @@ from mwnav.experiments.command import (
     run_experiment,
     sweep_tasks,
 )
+from mwnav.experiments.costs import cost_matrix, ordering_cost
 from mwnav.experiments.report import cost_note, markdown_report, plot_against_gamma
 from mwnav.experiments.runner import Task
-from mwnav.experiments.table2 import TOL, instance
+from mwnav.experiments.table2 import TOL, world
 from mwnav.permutations import sample_orders
+from mwnav.world import GridWorld
 
 __all__ = ["main", "build_parser", "count_optimal", "make_tasks", "run_task", "aggregate"]
 
 EXPERIMENT = "fig7"
-
-
-def _matrix(nodes: list, cost: str) -> np.ndarray:
-    pts = np.array(nodes, dtype=float)
-    d = pts[:, None, :] - pts[None, :, :]
-    if cost == "euclidean":
-        return np.hypot(d[..., 0], d[..., 1])
-    if cost == "manhattan":
-        return np.abs(d).sum(axis=-1)
-    raise ValueError(f"unknown cost {cost!r}: choose 'euclidean' or 'manhattan'")
 
 
 def count_optimal(
@@ -60,6 +52,7 @@ def count_optimal(
     rng,
     optimum: float,
     cost: str = "euclidean",
+    world: GridWorld | None = None,
     tol: float = TOL,
 ) -> tuple[int, int, float]:
     """Among the orders probabilistic would examine: ``(optimal ones, examined, best cost)``.
@@ -74,8 +67,10 @@ def count_optimal(
         The same seed given to ``probabilistic`` draws the same sample.
     optimum : float
         The optimal tour cost (e.g. ``ordering.exact(...).cost``).
-    cost : {"euclidean", "manhattan"}
-        The distance between waypoints.
+    cost : {"euclidean", "manhattan", "hops"}
+        The distance between waypoints (:mod:`mwnav.experiments.costs`).
+    world : GridWorld, optional
+        The world whose obstacles ``"hops"`` steps around (needed only for it).
 
     Examples
     --------
@@ -88,7 +83,7 @@ def count_optimal(
     waypoints = list(waypoints)
     n = len(waypoints)
     nodes = [tuple(start), *map(tuple, waypoints), tuple(goal)]
-    matrix = _matrix(nodes, cost)
+    matrix = cost_matrix(nodes, cost, world)
     if n == 0:
         cost = float(matrix[0, -1])
         return int(abs(cost - optimum) <= tol), 1, cost
@@ -106,11 +101,12 @@ def count_optimal(
 def run_task(task: Task) -> dict:
     """Optimal orders in one sample; the exact reference is recomputed (milliseconds)."""
     n, gamma, cost = int(task.param("n")), float(task.param("gamma")), str(task.param("cost"))
-    start, waypoints, goal = instance(n, task.world_seed)
-    optimum = ordering.exact(start, waypoints, goal, cost=cost).cost
+    w = world(n, task.world_seed)
+    start, waypoints, goal = w.start, list(w.waypoints), w.goal
+    optimum = ordering.exact(start, waypoints, goal, cost=ordering_cost(cost, w)).cost
     tic = time.perf_counter()
     hits, examined, best = count_optimal(
-        start, waypoints, goal, gamma=gamma, rng=task.seed, optimum=optimum, cost=cost
+        start, waypoints, goal, gamma=gamma, rng=task.seed, optimum=optimum, cost=cost, world=w
     )
     return {
         "optimal": hits,
@@ -127,7 +123,7 @@ def make_tasks(
     *,
     gammas: Sequence[float],
     repeats: int,
-    cost: str = "euclidean",
+    cost: str = "hops",
 ) -> list[Task]:
     """Per N, world, gamma and repeat: one sample (gamma = 1 needs one repeat: it is the space)."""
     return [
@@ -172,7 +168,7 @@ def aggregate(rows: Sequence[dict]) -> list[dict]:
     return out
 
 
-def markdown(table: Sequence[dict], *, cost: str = "euclidean") -> str:
+def markdown(table: Sequence[dict], *, cost: str = "hops") -> str:
     """One row per gamma: mean optimal orders in the sample per N (expected in brackets)."""
     ns = sorted({r["waypoints"] for r in table})
     by = {(r["waypoints"], r["gamma"]): r for r in table}

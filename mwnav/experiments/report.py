@@ -65,16 +65,29 @@ def markdown_report(
     return f"# {title}\n\n" + markdown_table(header, rows) + "\n\n" + bullets + "\n"
 
 
+_COST_NOTES = {
+    "hops": "Grid-step costs: the fewest 4-connected steps between two cells on the true "
+    "obstacle map (Section IV's distance between nodes; the authors' code ranks by A* path "
+    "length), the paper's reading",
+    "euclidean": "Euclidean costs (straight lines, as eq. 1-2 write them)",
+    "manhattan": "Manhattan costs (grid steps ignoring obstacles)",
+}
+
+
 def cost_note(cost: str, *, otherwise: str = ".") -> str:
     """The note naming the waypoint distance; ``otherwise`` ends it when it is not the paper's.
 
     Examples
     --------
     >>> from mwnav.experiments.report import cost_note
-    >>> cost_note("euclidean"), cost_note("manhattan")
-    ("Euclidean costs (the paper's).", 'Manhattan costs.')
+    >>> cost_note("manhattan")
+    'Manhattan costs (grid steps ignoring obstacles).'
+    >>> cost_note("hops").endswith("the paper's reading.")
+    True
     """
-    return f"{cost.capitalize()} costs" + (" (the paper's)." if cost == "euclidean" else otherwise)
+    if cost not in _COST_NOTES:
+        raise ValueError(f"unknown cost {cost!r}: choose one of {sorted(_COST_NOTES)}")
+    return _COST_NOTES[cost] + ("." if cost == "hops" else otherwise)
 
 
 def write_csv(path: str | os.PathLike[str], rows: Sequence[dict[str, Any]]) -> Path:

@@ -46,6 +46,7 @@ from mwnav.experiments.command import (
     run_experiment,
     world_seeds,
 )
+from mwnav.experiments.costs import ordering_cost
 from mwnav.experiments.report import cost_note, markdown_report, saved_figure
 from mwnav.experiments.runner import Task
 from mwnav.world import GridWorld
@@ -57,6 +58,7 @@ __all__ = [
     "run_task",
     "aggregate",
     "instance",
+    "world",
     "ordering_task",
     "optima",
     "TOL",
@@ -66,6 +68,22 @@ __all__ = [
 TOL = 1e-9  # costs "equal" within this (sums of square roots differ in the last bits)
 METHODS = ("best_cost", "probabilistic", "greedy", "exact")
 EXPERIMENT = "table2"
+
+
+def world(n: int, world_seed: int) -> GridWorld:
+    """The paper world with N = ``n`` tour points (start, ``n - 2`` waypoints, goal).
+
+    Examples
+    --------
+    >>> from mwnav.experiments.table2 import world
+    >>> len(world(8, 0).waypoints)
+    6
+    """
+    if n < 2:
+        raise ValueError(
+            f"the number of waypoints counts start and goal, so it must be >= 2, got {n}"
+        )
+    return GridWorld.random(world_seed, n_waypoints=n - 2)
 
 
 def instance(n: int, world_seed: int) -> tuple[tuple[int, int], list, tuple[int, int]]:
@@ -78,12 +96,8 @@ def instance(n: int, world_seed: int) -> tuple[tuple[int, int], list, tuple[int,
     >>> start, len(waypoints), goal
     ((0, 0), 6, (9, 9))
     """
-    if n < 2:
-        raise ValueError(
-            f"the number of waypoints counts start and goal, so it must be >= 2, got {n}"
-        )
-    world = GridWorld.random(world_seed, n_waypoints=n - 2)
-    return world.start, list(world.waypoints), world.goal
+    w = world(n, world_seed)
+    return w.start, list(w.waypoints), w.goal
 
 
 def _timed(call: Callable[[], object], min_time: float, warm: bool) -> tuple[object, float]:
@@ -111,10 +125,13 @@ def solve(
     *,
     gamma: float,
     seed: int,
-    cost: str = "euclidean",
+    cost: str | Callable = "euclidean",
     min_time: float = 0.0,
 ):
     """Run one ordering method and time it: ``(OrderResult, seconds per call)``.
+
+    ``cost`` is what :mod:`mwnav.ordering` takes (a name or a function of two cells); for grid
+    steps pass :func:`mwnav.experiments.costs.ordering_cost`'s lookup.
 
     The probabilistic method gets a fresh generator seeded with ``seed`` on every call, so
     repeated timing calls return the same order; it has no cache, so it is timed cold, the
@@ -144,7 +161,7 @@ def ordering_task(
     *,
     gamma: float = 0.0,
     repeat: int = 0,
-    cost: str = "euclidean",
+    cost: str = "hops",
 ) -> Task:
     """One call of an ordering method, as :func:`run_task` reads it (gamma 0: not applicable).
 
@@ -152,7 +169,7 @@ def ordering_task(
     --------
     >>> from mwnav.experiments.table2 import ordering_task
     >>> ordering_task("table2", 3, "probabilistic", 8, gamma=2, repeat=1).key
-    'table2|world=3|repeat=1|cost=euclidean|gamma=2.0|method=probabilistic|n=8'
+    'table2|world=3|repeat=1|cost=hops|gamma=2.0|method=probabilistic|n=8'
     """
     return Task.make(
         experiment, seed, repeat=repeat, method=method, n=n, gamma=float(gamma), cost=cost
@@ -167,7 +184,8 @@ def optima(rows: Sequence[dict]) -> dict[tuple[int, int], float]:
 def run_task(task: Task) -> dict:
     """One ordering call of one world: its cost, examined orders, time and order."""
     method, n, gamma = task.param("method"), int(task.param("n")), float(task.param("gamma"))
-    start, waypoints, goal = instance(n, task.world_seed)
+    w = world(n, task.world_seed)
+    start, waypoints, goal = w.start, list(w.waypoints), w.goal
     # greedy and exact take micro- to milliseconds: average several calls for a steady time.
     min_time = 0.02 if method in ("greedy", "exact") else 0.0
     result, seconds = solve(
@@ -177,7 +195,7 @@ def run_task(task: Task) -> dict:
         goal,
         gamma=gamma,
         seed=task.seed,
-        cost=str(task.param("cost")),
+        cost=ordering_cost(str(task.param("cost")), w),
         min_time=min_time,
     )
     return {
@@ -196,13 +214,14 @@ def make_tasks(
     repeats: int = 10,
     bcp_worlds: int | None = None,
     bcp_from: int = 11,
-    cost: str = "euclidean",
+    cost: str = "hops",
 ) -> list[Task]:
     """The tasks of Table II: for each N and world, exact, greedy, best_cost and the repeats.
 
     best_cost runs on the first ``bcp_worlds`` worlds only when ``N >= bcp_from`` (None: all).
     Non-probabilistic tasks carry ``gamma=0.0`` (not applicable) so that changing ``--gamma``
-    reruns only the probabilistic tasks. ``cost`` is "euclidean" (the paper's) or "manhattan".
+    reruns only the probabilistic tasks. ``cost`` is "hops" (the paper's reading),
+    "euclidean" or "manhattan" (:mod:`mwnav.experiments.costs`).
     """
     tasks = []
     for n in waypoints:
@@ -252,7 +271,7 @@ def _fmt_time(seconds: float) -> str:
 
 
 def markdown(
-    table: Sequence[dict], *, gamma: float, cost: str = "euclidean", note: str = ""
+    table: Sequence[dict], *, gamma: float, cost: str = "hops", note: str = ""
 ) -> str:
     """Table II with the paper's values in the column beside ours."""
     by = {(r["waypoints"], r["method"]): r for r in table}
@@ -281,7 +300,7 @@ def markdown(
         f"within {TOL:g} (reference: exact's optimum, identical to best_cost's wherever both ran).",
         "N counts the start and the goal (N - 2 intermediate waypoints, (N - 2)! orders): see "
         "`mwnav.experiments.table2` for why the paper's memory and time figures imply this.",
-        cost_note(cost, otherwise=" (not the paper's Euclidean ones).")
+        cost_note(cost, otherwise="; not the paper's reading (grid steps, `--cost hops`).")
         + " Times are wall seconds per call on this machine in Python (after one warm-up call "
         "for best_cost, greedy and exact, whose tables are cached per process); "
         f"the paper's are on an {paper.MACHINE} with a list of all permutations in memory.",
