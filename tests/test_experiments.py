@@ -5,13 +5,23 @@ from __future__ import annotations
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from mwnav.experiments import fig6, fig7, paper, table1, table2
 from mwnav.experiments.runner import ResultsMismatch, Task, run_tasks
 
 # Columns that depend on the wall clock; everything else must match exactly across backends.
-TIMING = {"time_s", "wall_s", "control_hz", "realtime_factor", "mean_time_s", "relative_time_pct"}
+TIMING = {
+    "time_s",
+    "wall_s",
+    "control_hz",
+    "realtime_factor",
+    "mean_time_s",
+    "median_time_s",
+    "best_cost_median_time_s",
+    "relative_time_pct",
+}
 
 
 def _rows(path):
@@ -80,7 +90,10 @@ def test_table2_manhattan_costs_keep_exact_and_best_cost_equal(tmp_path):
     assert table2.main([*argv, "--out", str(out)]) == 0
     rows = list(csv.DictReader(open(out / "table2.csv")))
     assert {r["method"]: float(r["accuracy_pct"]) for r in rows}["best_cost"] == 100.0
-    assert "Manhattan costs (not the paper's" in (out / "table2.md").read_text()
+    assert (
+        "Manhattan costs (grid steps ignoring obstacles); not the paper's reading"
+        in (out / "table2.md").read_text()
+    )
 
 
 def test_bcp_worlds_limits_best_cost_only_at_large_n():
@@ -127,6 +140,19 @@ def test_fig6_gamma_one_is_exhaustive(tmp_path):
     assert float(rows[2.0]["relative_examined_pct"]) == pytest.approx(50.0, abs=1.0)
     assert float(rows[4.0]["relative_examined_pct"]) == pytest.approx(25.0, abs=1.0)
     assert (out / "fig6.png").stat().st_size > 0
+    tasks = list(csv.DictReader(open(out / "tasks.csv")))
+    bcp = sorted(float(r["time_s"]) for r in tasks if r["method"] == "best_cost")
+    assert len(bcp) == 2  # one best_cost run per world: the time reference
+    for gamma, row in rows.items():
+        times = [
+            float(r["time_s"])
+            for r in tasks
+            if r["method"] == "probabilistic" and float(r["gamma"]) == gamma
+        ]
+        ratio = float(row["median_time_s"]) / float(row["best_cost_median_time_s"])
+        assert float(row["median_time_s"]) == pytest.approx(float(np.median(times)))
+        assert float(row["relative_time_pct"]) == pytest.approx(100.0 * ratio)
+        assert float(row["best_cost_median_time_s"]) == pytest.approx((bcp[0] + bcp[1]) / 2)
 
 
 def test_fig7_counts_optimal_orders(tmp_path):
