@@ -1,0 +1,41 @@
+"""Pose estimation: an extended Kalman filter over odometry, GPS and IMU yaw.
+
+The filter keeps a belief about the robot's pose as a Gaussian: a mean ``[x, y, yaw]`` and a 3x3
+covariance ``P`` saying how unsure each part is and how the parts are correlated.
+
+*Prediction.* Every tick the odometry (the wheel motion ``v``, ``w`` over the last ``dt``) moves
+the mean by the unicycle model, evaluated at the tick's middle yaw. ``P`` grows: it is carried
+through the model's Jacobian ``F`` (a yaw error turns into a sideways position error), plus the
+odometry's own noise (a few percent of ``v`` and ``w`` and a floor) and a random walk for what
+the wheels cannot see: slip, bumps, a push from a wall.
+
+*Update.* A GPS reading measures ``x, y``; an IMU reading measures ``yaw``. The innovation (the
+reading minus what the mean predicts, the yaw difference wrapped to (-pi, pi]) is weighed by the
+Kalman gain: a precise sensor and an unsure belief move the mean a lot, and ``P`` shrinks. The
+Joseph form of the covariance update keeps ``P`` symmetric positive definite.
+
+*Gating.* An innovation far outside its expected spread ``S`` (squared Mahalanobis distance above
+a chi-square quantile) is a glitch, not information, and is ignored. But a filter that has drifted
+sees every correct reading as a glitch, so after ``max_rejections`` consecutive rejections the
+next reading is accepted and ``P`` inflated by the innovation's outer product: the filter admits
+it was wrong by about that much and snaps to the sensor.
+
+*Dropouts* (``None``, NaN or inf) are skipped updates: no information, so the prediction stands
+and ``P`` keeps growing until a reading arrives. This is how ROS's robot_localization handles them.
+
+Examples
+--------
+>>> from mwnav.estimation import PoseEstimator
+>>> est = PoseEstimator((0.0, 0.0, 0.0))
+>>> for _ in range(10):  # one second straight ahead at 0.5 m/s, perfect sensors
+...     pose = est.step(None, 0.0, (0.5, 0.0), 0.1)
+>>> np.round(pose, 3)
+array([0.5, 0. , 0. ])
+>>> round(float(est.step((0.55, 0.0), None, (0.0, 0.0), 0.1)[0]), 3)  # GPS pulls x forward
+0.54
+"""
+
+from mwnav.estimation.config import EstimatorConfig, SensorCounts, Status
+from mwnav.estimation.ekf import PoseEstimator
+
+__all__ = ["EstimatorConfig", "PoseEstimator", "SensorCounts", "Status"]

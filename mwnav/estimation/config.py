@@ -1,0 +1,183 @@
+"""Settings of the pose estimator: noise models, gate, and the per-sensor reading counts.
+
+See :mod:`mwnav.estimation` for how the filter uses them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Literal
+
+import numpy as np
+from scipy.stats import chi2
+
+__all__ = ["EstimatorConfig", "SensorCounts", "Status"]
+
+Status = Literal["accepted", "forced", "gated", "dropped"]
+"""What happened to a reading: used, used after too many rejections, gated out, or missing."""
+
+# Floors from_noise puts under a noise-free sensor's std: a zero measurement noise would make the
+# innovation covariance singular once P has converged.
+_MIN_GPS_STD = 1e-3
+_MIN_IMU_STD = 1e-4
+
+
+def _number(value: object) -> bool:
+    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    """Noise models and gating of :class:`PoseEstimator`; defaults match the "realistic" sensors.
+
+    Parameters
+    ----------
+    gps_std : float
+        Standard deviation (m) of the GPS noise on each of x and y; > 0.
+    imu_std : float
+        Standard deviation (rad) of the IMU yaw noise; > 0.
+    v_std_rel, w_std_rel : float
+        Odometry noise as a fraction of ``|v|`` and ``|w|`` (0.05 = 5 %).
+    v_std_min : float
+        Floor (m/s) of the odometry's speed noise, so a robot at rest is not certain it is.
+    w_std_min : float
+        Floor (rad/s) of the odometry's turn-rate noise.
+    slip_std : float
+        Random walk (m per sqrt(s)) on x and y for motion the wheels do not measure (slip,
+        contact); after 1 s it adds this much position std.
+    yaw_slip_std : float
+        Random walk (rad per sqrt(s)) on yaw for the same reason.
+    init_x_std, init_y_std, init_yaw_std : float
+        Standard deviations (m, m, rad) of the initial pose; > 0.
+    gate_probability : float
+        A reading is gated out when its squared Mahalanobis distance exceeds the chi-square
+        quantile of this probability (2 degrees of freedom for GPS, 1 for IMU); in (0, 1).
+        0.999 rejects one good reading in a thousand.
+    max_rejections : int
+        After this many consecutive gated-out readings of one sensor, the next one is accepted
+        and the covariance inflated (see the module notes); >= 0 (0 accepts every reading).
+
+    Examples
+    --------
+    >>> cfg = EstimatorConfig()
+    >>> round(cfg.gps_gate, 2), round(cfg.imu_gate, 2)  # chi-square 99.9 %, 2 and 1 dof
+    (13.82, 10.83)
+    >>> EstimatorConfig.from_noise(gps_std=0.1, imu_std=0.0).imu_std  # floored when noise-free
+    0.0001
+    >>> EstimatorConfig(gps_std=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: EstimatorConfig.gps_std must be a finite number > 0, got 0; ...
+    """
+
+    gps_std: float = 0.05
+    imu_std: float = 0.01
+    v_std_rel: float = 0.05
+    w_std_rel: float = 0.05
+    v_std_min: float = 0.01
+    w_std_min: float = 0.02
+    slip_std: float = 0.02
+    yaw_slip_std: float = 0.01
+    init_x_std: float = 0.1
+    init_y_std: float = 0.1
+    init_yaw_std: float = 0.1
+    gate_probability: float = 0.999
+    max_rejections: int = 10
+
+    def __post_init__(self) -> None:
+        positive = ("gps_std", "imu_std", "init_x_std", "init_y_std", "init_yaw_std")
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "max_rejections":
+                if not (isinstance(value, int | np.integer) and not isinstance(value, bool)):
+                    raise TypeError(f"EstimatorConfig.max_rejections must be an int, got {value!r}")
+                if value < 0:
+                    raise ValueError(f"EstimatorConfig.max_rejections must be >= 0, got {value!r}")
+            elif f.name == "gate_probability":
+                if not (_number(value) and 0 < value < 1):
+                    raise ValueError(
+                        f"EstimatorConfig.gate_probability must be in (0, 1), got {value!r}"
+                    )
+            elif f.name in positive:
+                if not (_number(value) and 0 < value < math.inf):
+                    raise ValueError(
+                        f"EstimatorConfig.{f.name} must be a finite number > 0, got {value!r}; "
+                        "for a noise-free sensor use EstimatorConfig.from_noise or a small value"
+                    )
+            elif not (_number(value) and 0 <= value < math.inf):
+                raise ValueError(
+                    f"EstimatorConfig.{f.name} must be a finite number >= 0, got {value!r}"
+                )
+
+    @classmethod
+    def from_noise(cls, *, gps_std: float, imu_std: float, **overrides: float) -> EstimatorConfig:
+        """A configuration for sensors of these noise levels; 0 is floored at 1 mm and 1e-4 rad.
+
+        Parameters
+        ----------
+        gps_std : float
+            GPS noise std (m) the simulator uses.
+        imu_std : float
+            IMU yaw noise std (rad) the simulator uses.
+        **overrides
+            Any other field of :class:`EstimatorConfig`.
+
+        Examples
+        --------
+        >>> EstimatorConfig.from_noise(gps_std=0.1, imu_std=0.02, max_rejections=5).gps_std
+        0.1
+        """
+        for name, value in (("gps_std", gps_std), ("imu_std", imu_std)):
+            if not (_number(value) and 0 <= value < math.inf):
+                raise ValueError(f"from_noise: {name} must be a finite number >= 0, got {value!r}")
+        return cls(
+            gps_std=max(float(gps_std), _MIN_GPS_STD),
+            imu_std=max(float(imu_std), _MIN_IMU_STD),
+            **overrides,
+        )
+
+    @property
+    def gps_gate(self) -> float:
+        """Squared Mahalanobis distance above which a GPS reading is gated out (2 dof)."""
+        return float(chi2.ppf(self.gate_probability, 2))
+
+    @property
+    def imu_gate(self) -> float:
+        """Squared Mahalanobis distance above which an IMU reading is gated out (1 dof)."""
+        return float(chi2.ppf(self.gate_probability, 1))
+
+
+@dataclass(frozen=True)
+class SensorCounts:
+    """How many readings of one sensor were used, gated out or missing.
+
+    Attributes
+    ----------
+    accepted : int
+        Readings used in an update, including the forced ones.
+    forced : int
+        Readings accepted after ``max_rejections`` consecutive rejections (covariance inflated).
+    gated : int
+        Readings rejected by the Mahalanobis gate.
+    dropped : int
+        Missing readings: ``None``, NaN or inf.
+    """
+
+    accepted: int = 0
+    forced: int = 0
+    gated: int = 0
+    dropped: int = 0
+
+
+def _reading(value: object, size: int, name: str) -> np.ndarray | None:
+    """``value`` as a float vector of ``size``; None if missing or not finite (a dropout)."""
+    if value is None:
+        return None
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be {size} number(s) or None, got {value!r}") from None
+    if arr.shape != (size,):
+        raise ValueError(f"{name} must be {size} number(s) or None, got {value!r}")
+    return arr if np.all(np.isfinite(arr)) else None
