@@ -5,15 +5,18 @@ Only this subpackage reads a world's obstacles; the navigator sees :class:`Obser
 - :mod:`mwnav.sim.physics`: :class:`Simulator`, :class:`SimConfig`, :class:`Contact`.
 - :mod:`mwnav.sim.lidar`: :class:`LidarConfig`, :class:`LidarScan`, the ray casters.
 - :mod:`mwnav.sim.sensors`: :class:`GpsConfig`, :class:`ImuConfig`, :class:`Observation`.
+- :mod:`mwnav.sim.noise`: :func:`noise_preset` and :data:`NOISE_PRESETS` (named noise levels).
 """
 
 from __future__ import annotations
 
 from mwnav.sim.lidar import LidarConfig, LidarScan, cast_boxes, cast_pymunk
+from mwnav.sim.noise import NOISE_PRESETS, noise_preset
 from mwnav.sim.physics import Contact, SimConfig, Simulator
 from mwnav.sim.sensors import GpsConfig, ImuConfig, Observation
 
 __all__ = [
+    "NOISE_PRESETS",
     "Contact",
     "GpsConfig",
     "ImuConfig",
@@ -24,4 +27,5 @@ __all__ = [
     "Simulator",
     "cast_boxes",
     "cast_pymunk",
+    "noise_preset",
 ]
