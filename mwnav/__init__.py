@@ -10,9 +10,10 @@ and 3-D scenes (:mod:`mwnav.viz`) and the experiments (:mod:`mwnav.experiments`)
 
 from mwnav.adaptive import AdaptiveWeights, Features, WeightSchedule
 from mwnav.events import Event, EventKind
+from mwnav.interfaces import Command, LidarScan, Observation, Tick, TickLog, as_cell
 from mwnav.mapping import KnownMap, MapConfig, NoPath
 from mwnav.metrics import Metrics
-from mwnav.mission import MissionConfig, MissionResult, Trajectory, simulate, under_test
+from mwnav.mission import MissionConfig, MissionResult, Trajectory, simulate
 from mwnav.mpc import MPC, MPCConfig, MPCSolution
 from mwnav.navigator import Navigator, NavigatorConfig
 from mwnav.ordering import order_waypoints, tour_cost
@@ -25,6 +26,7 @@ from mwnav.paths import (
     reference_window,
 )
 from mwnav.robot import DiffDrive
+from mwnav.test_mode import under_test
 from mwnav.world import GridWorld, InvalidWorld, Task
 from mwnav.yaw import fix_yaw, unwrap_towards, wrap_to_pi
 
@@ -33,6 +35,7 @@ __version__ = "0.1.0"
 __all__ = [
     "MPC",
     "AdaptiveWeights",
+    "Command",
     "DiffDrive",
     "Event",
     "EventKind",
@@ -40,6 +43,7 @@ __all__ = [
     "GridWorld",
     "InvalidWorld",
     "KnownMap",
+    "LidarScan",
     "MPCConfig",
     "MPCSolution",
     "MapConfig",
@@ -49,11 +53,15 @@ __all__ = [
     "Navigator",
     "NavigatorConfig",
     "NoPath",
+    "Observation",
     "PathConfig",
     "ReferencePath",
     "Task",
+    "Tick",
+    "TickLog",
     "Trajectory",
     "WeightSchedule",
+    "as_cell",
     "build_reference_path",
     "fix_yaw",
     "heading_change",

@@ -17,6 +17,7 @@ class EventKind(StrEnum):
     """What an :class:`Event` reports."""
 
     OBSTACLE_FOUND = "obstacle_found"
+    OBSTACLE_CLEARED = "obstacle_cleared"
     REPLANNED = "replanned"
     WAYPOINT_REACHED = "waypoint_reached"
     WAYPOINT_UNREACHABLE = "waypoint_unreachable"

@@ -3,17 +3,17 @@
 :func:`simulate` runs the three-line loop of the closed system::
 
     observation = simulator.observe()
-    v, w = navigator.step(observation, dt)
-    simulator.step(v, w, dt)
+    tick = navigator.step(observation, dt)
+    simulator.step(*tick.command, dt)
 
-and records what happened into a :class:`MissionResult`: the true trajectory, the references the
-controller was given, the planned paths, the events, and the paper's metrics.
+and records what happened into a :class:`MissionResult`: the true trajectory, every tick's record
+(command, references, events, solver status and time), the planned paths, and the paper's metrics.
+Everything it knows of the navigator comes from the :class:`~mwnav.interfaces.Tick` records.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -22,6 +22,7 @@ import numpy as np
 
 from mwnav.adaptive import Features
 from mwnav.events import Event, EventKind
+from mwnav.interfaces import Cell, Tick, TickLog
 from mwnav.metrics import Metrics, cross_track_error, jerk_paper, jerk_true, rms
 from mwnav.mpc import MPCConfig
 from mwnav.navigator import Navigator, NavigatorConfig
@@ -29,9 +30,7 @@ from mwnav.robot import DiffDrive
 from mwnav.sim import SimConfig, Simulator
 from mwnav.world import GridWorld
 
-__all__ = ["MissionConfig", "MissionResult", "Trajectory", "simulate", "under_test"]
-
-Cell = tuple[int, int]
+__all__ = ["MissionConfig", "MissionResult", "Trajectory", "simulate"]
 
 
 @dataclass(frozen=True)
@@ -103,8 +102,10 @@ class MissionResult:
     metrics : Metrics
         The paper's metrics for this mission.
     times : dict
-        Wall-clock seconds summed over the mission: ``mapping``, ``planning``, ``mpc``,
-        ``physics`` and ``wall``, and the number of ``ticks``.
+        Wall-clock seconds summed over the mission: ``estimation``, ``mapping``, ``planning``,
+        ``mpc`` (the control stage), ``physics`` and ``wall``, and the number of ``ticks``.
+    ticks : list of Tick
+        The navigator's record of every tick; :attr:`log` has their scalar fields as arrays.
     """
 
     world: GridWorld
@@ -117,6 +118,12 @@ class MissionResult:
     discovered: frozenset
     metrics: Metrics
     times: dict[str, float] = field(default_factory=dict)
+    ticks: list[Tick] = field(default_factory=list, repr=False)
+
+    @property
+    def log(self) -> TickLog:
+        """The ticks as arrays: ``plt.plot(r.log.t, r.log.solve_time)`` plots the solve times."""
+        return TickLog.from_ticks(self.ticks)
 
     def events_of(self, kind: EventKind) -> list[Event]:
         """The events of one kind, in time order."""
@@ -196,68 +203,100 @@ def simulate(
         config=config.navigator, robot=config.robot, seed=seed, controller=controller,
     )  # fmt: skip
     total = len(world.waypoints) + 1
+    ticks: list[Tick] = []
     rows, references, cte = [], [], []
+    reached = 0
     physics = 0.0
     wall_start = time.perf_counter()
-    while sim.t < max_time and not nav.done:
+    while sim.t < max_time:
         observation = sim.observe()
-        v, w = nav.step(observation, dt)
+        tick = nav.step(observation, dt)
         tic = time.perf_counter()
-        sim.step(v, w, dt)
+        sim.step(*tick.command, dt)
         physics += time.perf_counter() - tic
         x, y, yaw = sim.true_pose
         rows.append((sim.t, x, y, yaw, *sim.true_velocity))
-        if nav.window is not None and nav.path is not None:
-            references.append(nav.window[0])
-            cte.append(cross_track_error((x, y), nav.path.points))
+        ticks.append(tick)
+        if tick.window is not None and tick.path is not None:
+            references.append(tick.window[0])
+            cte.append(cross_track_error((x, y), tick.path))
         if progress is not None:
-            progress(sim.t, len(nav.reached), total)
+            reached += sum(e.kind == EventKind.WAYPOINT_REACHED for e in tick.events)
+            progress(sim.t, reached, total)
+        if tick.done:
+            break
     wall = time.perf_counter() - wall_start
-    return _result(world, sim, nav, rows, references, cte, dt, wall, physics)
+    return _result(world, sim, ticks, rows, references, cte, dt, wall, physics)
 
 
-def _result(world, sim, nav, rows, references, cte, dt, wall, physics) -> MissionResult:
+def _result(world, sim, ticks, rows, references, cte, dt, wall, physics) -> MissionResult:
     data = np.array(rows, dtype=float).reshape(-1, 6)
     trajectory = Trajectory(*(data[:, k] for k in range(6)))
     collisions = [
         Event(c.t, EventKind.COLLISION, c.cell, f"contact at ({c.x:.2f}, {c.y:.2f})")
         for c in sim.collisions
     ]
-    events = sorted(nav.events + collisions, key=lambda e: e.t)
-    goal_reached = bool(nav.reached) and nav.reached[-1] == world.goal
+    nav_events = [e for tick in ticks for e in tick.events]
+    events = sorted(nav_events + collisions, key=lambda e: e.t)
+    order = [e.cell for e in nav_events if e.kind == EventKind.WAYPOINT_REACHED]
+    unreachable = [
+        e.cell
+        for e in nav_events
+        if e.kind == EventKind.WAYPOINT_UNREACHABLE and e.cell not in order
+    ]
+    discovered: set[Cell] = set()
+    for e in nav_events:
+        if e.kind == EventKind.OBSTACLE_FOUND:
+            discovered.add(e.cell)
+        elif e.kind == EventKind.OBSTACLE_CLEARED:
+            discovered.discard(e.cell)
+    paths, seen = [], set()
+    for tick in ticks:
+        if tick.path is not None and id(tick.path) not in seen:
+            seen.add(id(tick.path))
+            paths.append(tick.path)
+    goal_reached = bool(order) and order[-1] == world.goal
     # Judged against the ground truth: a waypoint skipped as "unreachable" that was in fact
     # reachable (a falsely blocked cell) is a failure, not an excuse.
-    missed = set(world.waypoints) - set(world.unreachable()) - set(nav.reached)
-    ticks = len(data)
+    missed = set(world.waypoints) - set(world.unreachable()) - set(order)
+    n = len(data)
     metrics = Metrics(
         cte_rms=rms(np.asarray(cte)),
         jerk_linear=jerk_paper(trajectory.v, dt),
         jerk_angular=jerk_paper(trajectory.w, dt),
         jerk_linear_true=jerk_true(trajectory.v, dt),
         jerk_angular_true=jerk_true(trajectory.w, dt),
-        traversal_time=float(trajectory.t[-1]) if ticks else 0.0,
-        control_hz=ticks / wall if wall > 0 else float("nan"),
-        realtime_factor=float(trajectory.t[-1]) / wall if ticks and wall > 0 else float("nan"),
+        traversal_time=float(trajectory.t[-1]) if n else 0.0,
+        control_hz=n / wall if wall > 0 else float("nan"),
+        realtime_factor=float(trajectory.t[-1]) / wall if n and wall > 0 else float("nan"),
         collisions=len(collisions),
-        reached=list(nav.reached),
-        unreachable=list(nav.unreachable),
+        reached=order,
+        unreachable=unreachable,
         success=goal_reached and not collisions and not missed,
     )
-    times = {**vars(nav.times), "physics": physics, "wall": wall, "ticks": float(ticks)}
+    stage = {
+        name: float(sum(getattr(tick.stages, name) for tick in ticks))
+        for name in ("estimation", "mapping", "planning", "control")
+    }
+    times = {
+        "estimation": stage["estimation"],
+        "mapping": stage["mapping"],
+        "planning": stage["planning"],
+        "mpc": stage["control"],
+        "physics": physics,
+        "wall": wall,
+        "ticks": float(n),
+    }
     return MissionResult(
         world=world,
         trajectory=trajectory,
         references=np.array(references, dtype=float).reshape(-1, 3),
         cte=np.asarray(cte, dtype=float),
-        paths=list(nav.paths),
+        paths=paths,
         events=events,
-        order=list(nav.reached),
-        discovered=frozenset(nav.known_map.blocked),
+        order=order,
+        discovered=frozenset(discovered),
         metrics=metrics,
         times=times,
+        ticks=ticks,
     )
-
-
-def under_test() -> bool:
-    """True under ``make test`` (``MWNAV_TEST_MODE=1``): notebooks shorten their long loops."""
-    return os.environ.get("MWNAV_TEST_MODE", "") not in ("", "0")

@@ -25,6 +25,7 @@ import numpy as np
 
 from mwnav.adaptive import AdaptiveWeights, Features, WeightSchedule
 from mwnav.events import Event, EventKind
+from mwnav.interfaces import Cell, Command, Observation, StageTimes, Tick
 from mwnav.mapping import KnownMap, MapConfig, NoPath
 from mwnav.mpc import MPC, MPCConfig
 from mwnav.ordering import order_waypoints
@@ -40,9 +41,7 @@ from mwnav.robot import DiffDrive
 from mwnav.world import Task
 from mwnav.yaw import wrap_to_pi
 
-__all__ = ["Navigator", "NavigatorConfig", "TickTimes"]
-
-Cell = tuple[int, int]
+__all__ = ["Navigator", "NavigatorConfig"]
 
 
 @dataclass(frozen=True)
@@ -123,15 +122,6 @@ class NavigatorConfig:
             )
 
 
-@dataclass
-class TickTimes:
-    """Wall-clock seconds spent in each stage, summed over the ticks so far."""
-
-    mapping: float = 0.0
-    planning: float = 0.0
-    mpc: float = 0.0
-
-
 class Navigator:
     """Drives the robot through ``task`` from its sensor readings alone.
 
@@ -190,7 +180,6 @@ class Navigator:
         self.reached: list[Cell] = []
         self.unreachable: list[Cell] = []
         self.events: list[Event] = []
-        self.times = TickTimes()
         self.target: Cell | None = None
         self.path: ReferencePath | None = None
         self.paths: list[np.ndarray] = []
@@ -198,7 +187,10 @@ class Navigator:
         self.done = False
         self.window: np.ndarray | None = None
         self._pose = np.array([*task.center(task.start), 0.0])
-        self._last_command = (0.0, 0.0)
+        self._last_command = Command(0.0, 0.0)
+        self._tick_events: list[Event] = []
+        self._solve: tuple[str | None, bool | None, float] = (None, None, 0.0)
+        self._window_this_tick: np.ndarray | None = None
         self._t = 0.0
         self._fallbacks = 0
         self._backoff_until = -1.0
@@ -223,44 +215,64 @@ class Navigator:
         return self._pose
 
     # --- one tick ---------------------------------------------------------------------------
-    def step(self, observation, dt: float) -> tuple[float, float]:
-        """Run one control tick on ``observation`` and return the command ``(v, w)``.
+    def step(self, observation: Observation, dt: float) -> Tick:
+        """Run one control tick on ``observation`` and return what it decided.
 
         ``dt`` is the time since the previous tick, used only for dead reckoning and stuck timing.
         """
         self._t = float(observation.t)
+        self._tick_events = []
+        self._solve = (None, None, 0.0)
+        clock = _StageClock()
         pose = self.estimate_pose(observation, dt)
+        clock.lap("estimation")
+        command = self._decide(observation, pose, clock)
+        self._last_command = command
+        return Tick(
+            t=self._t,
+            command=command,
+            pose=pose.copy(),
+            target=self.target,
+            path=None if self.path is None else self.path.points,
+            window=self._window_this_tick,
+            events=tuple(self._tick_events),
+            solver_status=self._solve[0],
+            solver_success=self._solve[1],
+            solve_time=self._solve[2],
+            stages=clock.times(),
+            done=self.done,
+        )
+
+    def _decide(self, observation: Observation, pose: np.ndarray, clock: _StageClock) -> Command:
+        self._window_this_tick = None
         if self.done:
-            return self._command(0.0, 0.0)
+            return Command(0.0, 0.0)
         robot_cell = self._robot_cell(pose)
 
-        tic = time.perf_counter()
         xs, ys = observation.lidar.points(pose)
         newly_blocked = self.known_map.add_scan(pose[:2], xs, ys, robot_cell=robot_cell)
         for cell in sorted(newly_blocked):
             self._log(EventKind.OBSTACLE_FOUND, cell, "blocked on the known map")
-        self.times.mapping += time.perf_counter() - tic
+        clock.lap("mapping")
 
-        tic = time.perf_counter()
         reached_now = self._check_reached(pose)
         if self.done:
-            self.times.planning += time.perf_counter() - tic
-            return self._command(0.0, 0.0)
+            clock.lap("planning")
+            return Command(0.0, 0.0)
         if self.path is None or reached_now or self._path_blocked(newly_blocked):
             self._replan(robot_cell, pose, reason="waypoint reached" if reached_now else "map")
-        self.times.planning += time.perf_counter() - tic
+        clock.lap("planning")
         if self.done or self.path is None:
-            return self._command(0.0, 0.0)
+            return Command(0.0, 0.0)
 
         if self._t < self._backoff_until:
-            return self._command(self.config.backoff_speed, 0.0)
+            return Command(self.config.backoff_speed, 0.0)
         if self._is_stuck(pose):
             return self._recover(robot_cell, pose)
 
-        tic = time.perf_counter()
         command = self._control(pose)
-        self.times.mpc += time.perf_counter() - tic
-        return self._command(*command)
+        clock.lap("control")
+        return command
 
     # --- pieces of the tick --------------------------------------------------------------
     def _robot_cell(self, pose: np.ndarray) -> Cell:
@@ -338,7 +350,7 @@ class Navigator:
         self._best = (math.inf, -1, self._t)
         self._log(EventKind.REPLANNED, self.target, f"{reason}: {len(cells)} cells to target")
 
-    def _control(self, pose: np.ndarray) -> tuple[float, float]:
+    def _control(self, pose: np.ndarray) -> Command:
         horizon = self.mpc.config.horizon
         self.progress = nearest_index(self.path, pose[:2], min_index=self.progress)
         window = reference_window(
@@ -352,7 +364,7 @@ class Navigator:
         if self.config.resample_window:
             spacing = self.config.cruise_speed * self.mpc.config.dt
             window = resample_window(window, spacing, horizon)
-        self.window = window
+        self.window = self._window_this_tick = window
         # Reference speed along distinct points, zero where the window is padded with its end,
         # and scaled down while the robot faces away from the path: asking for cruise speed
         # while it still has to turn makes it swing wide through the corner into the obstacles.
@@ -361,16 +373,18 @@ class Navigator:
         u_ref = np.zeros((horizon, 2))
         u_ref[:, 0] = np.where(moving, self.config.cruise_speed * facing, 0.0)
         weights = self.weights.update(window, pose) if self.features.adaptive_weights else None
+        tic = time.perf_counter()
         solution = self.mpc.solve(pose, window, u_ref, weights=weights)
+        self._solve = (str(solution.status), bool(solution.success), time.perf_counter() - tic)
         if solution.success:
             self._fallbacks = 0
-            return float(solution.u[0, 0]), float(solution.u[0, 1])
+            return Command(float(solution.u[0, 0]), float(solution.u[0, 1]))
         self._fallbacks += 1
         if self._fallbacks > self.config.max_fallbacks:
             self._log(EventKind.SOLVER_FALLBACK, None, f"{solution.status}: stopping")
-            return 0.0, 0.0
+            return Command(0.0, 0.0)
         self._log(EventKind.SOLVER_FALLBACK, None, f"{solution.status}: shifted previous plan")
-        return float(solution.u[0, 0]), float(solution.u[0, 1])
+        return Command(float(solution.u[0, 0]), float(solution.u[0, 1]))
 
     def _first_point_ahead(self, pose: np.ndarray) -> int:
         """The nearest path point, or the one after it once the robot has passed it.
@@ -392,17 +406,31 @@ class Navigator:
             return False
         return self._t - since > self.config.stuck_time
 
-    def _recover(self, robot_cell: Cell, pose: np.ndarray) -> tuple[float, float]:
+    def _recover(self, robot_cell: Cell, pose: np.ndarray) -> Command:
         self._log(EventKind.STUCK, robot_cell, f"no progress for {self.config.stuck_time:.1f} s")
         self._log(EventKind.RECOVERY, robot_cell, "stop, back off, replan")
         self._backoff_until = self._t + self.config.backoff_time
         self.mpc.reset()
         self._replan(robot_cell, pose, reason="recovery")
-        return self._command(0.0, 0.0)
-
-    def _command(self, v: float, w: float) -> tuple[float, float]:
-        self._last_command = (v, w)
-        return v, w
+        return Command(0.0, 0.0)
 
     def _log(self, kind: EventKind, cell: Cell | None, detail: str) -> None:
-        self.events.append(Event(self._t, kind, cell, detail))
+        event = Event(self._t, kind, cell, detail)
+        self.events.append(event)
+        self._tick_events.append(event)
+
+
+class _StageClock:
+    """Wall-clock laps of one tick: each :meth:`lap` charges the time since the last to a stage."""
+
+    def __init__(self) -> None:
+        self._last = time.perf_counter()
+        self._times = dict.fromkeys(("estimation", "mapping", "planning", "control"), 0.0)
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        self._times[stage] += now - self._last
+        self._last = now
+
+    def times(self) -> StageTimes:
+        return StageTimes(**self._times)

@@ -144,14 +144,13 @@ def test_noisy_sensors_with_the_pose_filter_still_complete_the_mission():
 def test_success_is_judged_against_the_ground_truth(monkeypatch):
     # Make the navigator wrongly give up on a reachable waypoint (as a falsely blocked cell
     # would): the goal is still reached, but the mission is not a success.
-    from mwnav.events import Event
     from mwnav.navigator import Navigator
 
     def give_up_on_2_2(self, robot_cell):
         if (2, 2) in self.remaining:
             self.remaining.remove((2, 2))
             self.unreachable.append((2, 2))
-            self.events.append(Event(self._t, EventKind.WAYPOINT_UNREACHABLE, (2, 2), "forced"))
+            self._log(EventKind.WAYPOINT_UNREACHABLE, (2, 2), "forced")
 
     monkeypatch.setattr(Navigator, "_drop_unreachable", give_up_on_2_2)
     result = simulate(_regression_world(), max_time=120.0)

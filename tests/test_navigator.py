@@ -15,7 +15,7 @@ from mwnav.sim import Simulator
 
 def _drive(sim: Simulator, nav: Navigator, ticks: int, dt: float = 0.15) -> None:
     for _ in range(ticks):
-        v, w = nav.step(sim.observe(), dt)
+        v, w = nav.step(sim.observe(), dt).command
         sim.step(v, w, dt)
         if nav.done:
             break
@@ -94,7 +94,7 @@ def test_solver_failure_falls_back_to_the_shifted_plan_then_stops():
     nav = Navigator(world.task(), controller=_FailingController(), config=NavigatorConfig())
     commands = []
     for _ in range(6):
-        v, w = nav.step(sim.observe(), 0.15)
+        v, w = nav.step(sim.observe(), 0.15).command
         commands.append((v, w))
         sim.step(v, w, 0.15)
     fallbacks = [e for e in nav.events if e.kind == EventKind.SOLVER_FALLBACK]
@@ -125,7 +125,7 @@ def test_no_progress_triggers_stuck_then_recovery_with_backing_off():
     nav = Navigator(world.task(), controller=controller, config=config)
     commands = []
     for _ in range(20):
-        v, w = nav.step(sim.observe(), 0.15)
+        v, w = nav.step(sim.observe(), 0.15).command
         commands.append(v)
         sim.step(v, w, 0.15)
     kinds = [e.kind for e in nav.events]

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from mwnav.experiments.report import markdown_table, write_csv  # moved; still importable here
+from mwnav.test_mode import under_test
 
 __all__ = [
     "Task",
@@ -151,8 +152,7 @@ class RunReport:
 
 def quiet() -> bool:
     """True when progress bars should stay silent: under test or when stderr is not a terminal."""
-    under_test = os.environ.get("MWNAV_TEST_MODE", "") not in ("", "0")
-    return under_test or not sys.stderr.isatty()
+    return under_test() or not sys.stderr.isatty()
 
 
 def _parse(text: str) -> Scalar:

@@ -4,8 +4,10 @@ Only this subpackage reads a world's obstacles; the navigator sees :class:`Obser
 
 - :mod:`mwnav.sim.physics`: :class:`Simulator`, :class:`SimConfig`, :class:`Contact`.
 - :mod:`mwnav.sim.lidar`: :class:`LidarConfig`, :class:`LidarScan`, the ray casters.
-- :mod:`mwnav.sim.sensors`: :class:`GpsConfig`, :class:`ImuConfig`, :class:`Observation`.
+- :mod:`mwnav.sim.sensors`: :class:`GpsConfig`, :class:`ImuConfig`, :class:`OdometryConfig`.
 - :mod:`mwnav.sim.noise`: :func:`noise_preset` and :data:`NOISE_PRESETS` (named noise levels).
+
+:class:`LidarScan` and :class:`Observation` live in :mod:`mwnav.interfaces` (re-exported here).
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 from mwnav.sim.lidar import LidarConfig, LidarScan, cast_boxes, cast_pymunk
 from mwnav.sim.noise import NOISE_PRESETS, noise_preset
 from mwnav.sim.physics import Contact, SimConfig, Simulator
-from mwnav.sim.sensors import GpsConfig, ImuConfig, Observation
+from mwnav.sim.sensors import GpsConfig, ImuConfig, Observation, OdometryConfig
 
 __all__ = [
     "NOISE_PRESETS",
@@ -23,6 +25,7 @@ __all__ = [
     "LidarConfig",
     "LidarScan",
     "Observation",
+    "OdometryConfig",
     "SimConfig",
     "Simulator",
     "cast_boxes",

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from mwnav.interfaces import LidarScan
+
 __all__ = [
     "LidarConfig",
     "LidarScan",
@@ -111,44 +113,6 @@ class LidarConfig:
 
 def _is_number(value: object) -> bool:
     return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
-
-
-@dataclass(frozen=True, eq=False)
-class LidarScan:
-    """One scan: ray angles in the robot frame and the measured ranges (``inf`` = no return).
-
-    Examples
-    --------
-    >>> from mwnav.sim import LidarScan
-    >>> scan = LidarScan(np.array([0.0, np.pi / 2]), np.array([2.0, np.inf]))
-    >>> xs, ys = scan.points((1.0, 1.0, np.pi / 2))
-    >>> xs.round(6), ys.round(6)
-    (array([ 1., inf]), array([ 3., inf]))
-    """
-
-    angles: np.ndarray
-    ranges: np.ndarray
-
-    def __post_init__(self) -> None:
-        if np.shape(self.angles) != np.shape(self.ranges) or np.ndim(self.angles) != 1:
-            raise ValueError(
-                f"LidarScan.angles and .ranges must be 1-D arrays of one length, got shapes "
-                f"{np.shape(self.angles)} and {np.shape(self.ranges)}"
-            )
-
-    def points(self, pose: Iterable[float]) -> tuple[np.ndarray, np.ndarray]:
-        """Hit points ``(xs, ys)`` in the world frame seen from ``pose = (x, y, yaw)``.
-
-        Nothing is dropped: a ray without a return (``inf`` range) gives the point ``(inf, inf)``,
-        so index ``k`` of the result always belongs to ray ``k``.
-        """
-        x, y, yaw = (float(p) for p in pose)
-        theta = yaw + self.angles
-        finite = np.isfinite(self.ranges)
-        r = np.where(finite, self.ranges, 0.0)
-        xs = np.where(finite, x + r * np.cos(theta), np.inf)
-        ys = np.where(finite, y + r * np.sin(theta), np.inf)
-        return xs, ys
 
 
 def cell_boxes(cells: Iterable[tuple[int, int]], cell_size: float) -> np.ndarray:

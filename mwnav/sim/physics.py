@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pymunk
 
+from mwnav.interfaces import Observation
 from mwnav.robot import DiffDrive, body_velocity, saturate, wheel_speeds
 from mwnav.sim.lidar import (
     LidarConfig,
@@ -46,8 +47,16 @@ from mwnav.sim.lidar import (
     corrupt_ranges,
     wall_boxes,
 )
-from mwnav.sim.sensors import GpsConfig, ImuConfig, Observation, _wrap, read_gps, read_imu
+from mwnav.sim.sensors import (
+    GpsConfig,
+    ImuConfig,
+    OdometryConfig,
+    read_gps,
+    read_imu,
+    read_odometry,
+)
 from mwnav.world import Cell, GridWorld
+from mwnav.yaw import wrap_to_pi
 
 __all__ = ["Contact", "SimConfig", "Simulator"]
 
@@ -72,7 +81,7 @@ class SimConfig:
     contact_slop : float
         Overlap (m) pymunk allows before it pushes shapes apart (pymunk's default, 0.1, is meant
         for pixels, not metres).
-    lidar, gps, imu : LidarConfig, GpsConfig, ImuConfig
+    lidar, gps, imu, odometry : LidarConfig, GpsConfig, ImuConfig, OdometryConfig
         Sensor settings (noise and dropouts are off by default).
 
     Examples
@@ -93,6 +102,7 @@ class SimConfig:
     lidar: LidarConfig = field(default_factory=LidarConfig)
     gps: GpsConfig = field(default_factory=GpsConfig)
     imu: ImuConfig = field(default_factory=ImuConfig)
+    odometry: OdometryConfig = field(default_factory=OdometryConfig)
 
     def __post_init__(self) -> None:
         def number(v: object) -> bool:
@@ -109,7 +119,13 @@ class SimConfig:
             raise ValueError(
                 f"SimConfig.contact_slop must be in [0, 0.05] m, got {self.contact_slop!r}"
             )
-        for name, kind in (("lidar", LidarConfig), ("gps", GpsConfig), ("imu", ImuConfig)):
+        kinds = (
+            ("lidar", LidarConfig),
+            ("gps", GpsConfig),
+            ("imu", ImuConfig),
+            ("odometry", OdometryConfig),
+        )
+        for name, kind in kinds:
             if not isinstance(getattr(self, name), kind):
                 raise ValueError(
                     f"SimConfig.{name} must be a {kind.__name__}, got {getattr(self, name)!r}"
@@ -173,7 +189,9 @@ class Simulator:
             raise ValueError(f"start_yaw must be a finite angle (rad), got {start_yaw!r}")
         self.world, self.robot, self.config = world, robot, config
         self.rng = np.random.default_rng(seed)
-        self._lidar_rng, self._gps_rng, self._imu_rng = self.rng.spawn(3)
+        # Spawned children are fixed by their index: the odometry's stream, added fourth, left the
+        # first three's draws as they were.
+        self._lidar_rng, self._gps_rng, self._imu_rng, self._odo_rng = self.rng.spawn(4)
         self._dt = config.physics_dt
         self._steps = 0
         self._v = self._w = 0.0
@@ -217,7 +235,7 @@ class Simulator:
         """True ``(x, y, yaw)``, yaw wrapped to ``(-pi, pi]``; for the recorder only."""
         b, dt = self._body, self._dt
         p, vel = b.position, b.velocity
-        return (p.x + vel.x * dt, p.y + vel.y * dt, _wrap(b.angle + b.angular_velocity * dt))
+        return (p.x + vel.x * dt, p.y + vel.y * dt, wrap_to_pi(b.angle + b.angular_velocity * dt))
 
     @property
     def true_velocity(self) -> tuple[float, float]:
@@ -333,8 +351,9 @@ class Simulator:
         return LidarScan(self._angles, ranges)
 
     def observe(self) -> Observation:
-        """What the sensors report now: GPS position, IMU yaw, LiDAR scan (each maybe noisy)."""
+        """What the sensors report now: GPS, IMU yaw, LiDAR scan, wheel odometry (maybe noisy)."""
         x, y, yaw = self.true_pose
         gps = read_gps((x, y), self.config.gps, self._gps_rng)
         imu = read_imu(yaw, self.config.imu, self._imu_rng)
-        return Observation(self.t, gps, imu, self.scan())
+        odometry = read_odometry(self.command, self.config.odometry, self._odo_rng)
+        return Observation(self.t, gps, imu, self.scan(), odometry)

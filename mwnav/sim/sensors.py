@@ -1,8 +1,10 @@
-"""GPS and IMU readings with noise and dropouts, and the Observation the navigator receives.
+"""GPS, IMU and wheel-odometry readings with noise and dropouts, for the navigator's Observation.
 
 The paper localises the robot with Webots' GPS (position) and IMU (yaw). Here both read the
 simulator's ground truth and may add Gaussian noise or miss a reading (``None``); both are off by
-default. The navigator gets an :class:`Observation` and never the true pose.
+default. Wheel odometry reports the body speeds the wheels turned at (what encoders measure: it
+does not see a wheel slipping against a wall), with a relative noise.
+The navigator gets an :class:`Observation` and never the true pose.
 
 Examples
 --------
@@ -21,9 +23,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mwnav.sim.lidar import LidarScan
+from mwnav.interfaces import Observation
+from mwnav.yaw import wrap_to_pi
 
-__all__ = ["GpsConfig", "ImuConfig", "Observation", "read_gps", "read_imu"]
+__all__ = [
+    "GpsConfig",
+    "ImuConfig",
+    "Observation",
+    "OdometryConfig",
+    "read_gps",
+    "read_imu",
+    "read_odometry",
+]
 
 
 def _check_noise(owner: str, noise_std: object, dropout: object) -> None:
@@ -90,32 +101,36 @@ class ImuConfig:
         _check_noise("ImuConfig", self.noise_std, self.dropout)
 
 
-@dataclass(frozen=True, eq=False)
-class Observation:
-    """What the robot's sensors report at time ``t``.
+@dataclass(frozen=True)
+class OdometryConfig:
+    """Wheel-odometry settings.
 
-    Attributes
+    Parameters
     ----------
-    t : float
-        Simulated time (s).
-    gps : (x, y) or None
-        Measured position (m), ``None`` when the reading dropped out.
-    imu_yaw : float or None
-        Measured yaw (rad), wrapped to ``(-pi, pi]``, ``None`` when the reading dropped out.
-    lidar : LidarScan
-        The laser scan (``inf`` = no return).
+    noise_std : float
+        Relative standard deviation of the measured ``(v, w)``: 0.02 is 2 % of each speed.
+    dropout : float
+        Probability that a reading is missing (``None``).
+    enabled : bool
+        False: the robot has no wheel encoders (``Observation.odometry`` is always ``None``).
+
+    Examples
+    --------
+    >>> from mwnav.sim.sensors import OdometryConfig, read_odometry
+    >>> read_odometry((0.5, 0.1), OdometryConfig(), np.random.default_rng(0))
+    (0.5, 0.1)
+    >>> read_odometry((0.5, 0.1), OdometryConfig(enabled=False), np.random.default_rng(0)) is None
+    True
     """
 
-    t: float
-    gps: tuple[float, float] | None
-    imu_yaw: float | None
-    lidar: LidarScan
+    noise_std: float = 0.0
+    dropout: float = 0.0
+    enabled: bool = True
 
-
-def _wrap(angle: float) -> float:
-    # math.remainder maps to [-pi, pi]; the contract's interval is (-pi, pi].
-    a = math.remainder(angle, 2 * math.pi)
-    return math.pi if a <= -math.pi else a
+    def __post_init__(self) -> None:
+        _check_noise("OdometryConfig", self.noise_std, self.dropout)
+        if not isinstance(self.enabled, bool):
+            raise ValueError(f"OdometryConfig.enabled must be a bool, got {self.enabled!r}")
 
 
 def _dropped(dropout: float, rng: np.random.Generator) -> bool:
@@ -149,4 +164,17 @@ def read_imu(yaw: float, config: ImuConfig, rng: np.random.Generator) -> float |
         return None
     if config.noise_std > 0:
         yaw = float(yaw) + float(rng.normal(0.0, config.noise_std))
-    return _wrap(float(yaw))
+    return wrap_to_pi(float(yaw))
+
+
+def read_odometry(
+    twist: tuple[float, float], config: OdometryConfig, rng: np.random.Generator
+) -> tuple[float, float] | None:
+    """The wheels' measured ``(v, w)``: the true wheel twist times ``1 + noise``, or ``None``."""
+    if not config.enabled or _dropped(config.dropout, rng):
+        return None
+    v, w = float(twist[0]), float(twist[1])
+    if config.noise_std > 0:
+        nv, nw = rng.normal(0.0, config.noise_std, 2)
+        v, w = v * (1 + float(nv)), w * (1 + float(nw))
+    return (v, w)
