@@ -5,10 +5,10 @@ centre and ``resolution`` points between consecutive centres (the paper's defini
 adaptive resolution (Fig. 3), more points on the segments next to a turn and fewer on straight
 runs. Every point gets the yaw of its direction of travel, made continuous along the path.
 
-Each control tick, :func:`nearest_index` finds where the robot is along the path (a KD-tree, as in
-Section IV-D, with progress that never goes back) and :func:`reference_window` cuts out the next
-``horizon`` points, applies the corrective-turn filter of Section IV-E3 and shifts the yaws by whole
-turns so the first is within pi of the robot's yaw.
+Each control tick, the functions of :mod:`mwnav.windows` (re-exported here) turn the path into
+what the MPC tracks: :func:`nearest_index` finds where the robot is along the path,
+:func:`reference_window` cuts out the next ``horizon`` points (path tracking) and
+:func:`point_window` holds only the next point (point tracking, Section IV-D5).
 """
 
 from __future__ import annotations
@@ -18,8 +18,15 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
+
+from mwnav.windows import (
+    heading_change,
+    nearest_index,
+    point_window,
+    reference_window,
+    resample_window,
+)
 
 __all__ = [
     "PathConfig",
@@ -27,6 +34,7 @@ __all__ = [
     "build_reference_path",
     "heading_change",
     "nearest_index",
+    "point_window",
     "reference_window",
     "resample_window",
 ]
@@ -234,177 +242,3 @@ def build_reference_path(
         arc=_readonly(arc),
         tree=cKDTree(points),
     )
-
-
-def nearest_index(
-    path: ReferencePath, xy: ArrayLike, *, min_index: int = 0, lookahead: float = 1.5
-) -> int:
-    """The index of the path point nearest to ``xy``, never behind ``min_index``.
-
-    Only points from ``min_index`` up to ``lookahead`` metres further along the path are
-    candidates, so where the path comes back close to itself the robot does not jump to the
-    later leg. The KD-tree answers in one query when the nearest few points include a candidate
-    (the usual case); otherwise the short window is searched directly.
-
-    Parameters
-    ----------
-    path : ReferencePath
-    xy : (2,) array_like
-        The robot's position, metres.
-    min_index : int
-        The progress so far (e.g. the previous tick's answer).
-    lookahead : float
-        Metres along the path beyond ``min_index`` that may be matched.
-
-    Examples
-    --------
-    A U-turn: the robot at (0.5, 1.4) is nearest to the return leg's last point (0.5, 1.5),
-    but while its progress is at the start it matches the outbound leg's first point.
-
-    >>> p = build_reference_path([(0, 0), (1, 0), (1, 1), (0, 1)], adaptive=False)
-    >>> int(p.tree.query((0.5, 1.4))[1]), len(p)
-    (15, 16)
-    >>> nearest_index(p, (0.5, 1.4), min_index=0)
-    0
-    >>> nearest_index(p, (0.5, 1.4), min_index=12)
-    15
-    """
-    m = len(path)
-    if min_index < 0:
-        raise ValueError(f"min_index must be >= 0, got {min_index}")
-    if min_index >= m - 1:
-        return m - 1
-    end = int(np.searchsorted(path.arc, path.arc[min_index] + lookahead, side="right"))
-    end = max(end, min_index + 1)
-    q = np.asarray(xy, dtype=float).reshape(2)
-    # Candidates sorted by distance: the first inside the window is the window's nearest point,
-    # because any nearer window point would rank before it.
-    _, idx = path.tree.query(q, k=min(m, 8))
-    for i in np.atleast_1d(idx):
-        if min_index <= i < end:
-            return int(i)
-    window = path.points[min_index:end]
-    return min_index + int(np.argmin(np.sum((window - q) ** 2, axis=1)))
-
-
-def reference_window(
-    path: ReferencePath,
-    pose: ArrayLike,
-    horizon: int,
-    *,
-    start_index: int,
-    turn_correction: bool = True,
-    threshold: float = 0.43,
-) -> np.ndarray:
-    """The next ``horizon`` reference states (x, y, yaw) from ``start_index``.
-
-    With ``turn_correction`` (Section IV-E3), while the robot is farther than ``threshold`` from
-    the upcoming turning point the points after it are dropped, so the controller drives to the
-    corner instead of cutting it. The window is padded with its last kept point, and its yaws are
-    shifted by a whole number of turns so the first is within pi of the robot's yaw ``pose[2]``.
-
-    Parameters
-    ----------
-    path : ReferencePath
-    pose : (3,) array_like
-        The robot's x, y (m) and yaw (rad).
-    horizon : int
-        Rows of the window (the MPC's N).
-    start_index : int
-        The first path point of the window, e.g. from :func:`nearest_index`.
-    turn_correction : bool
-        Apply the corrective-turn filter.
-    threshold : float
-        Its distance threshold in metres.
-
-    Returns
-    -------
-    (horizon, 3) ndarray
-
-    Examples
-    --------
-    East to the turning cell (2, 0), then north. Far from the corner, the window stops there:
-
-    >>> p = build_reference_path([(0, 0), (1, 0), (2, 0), (2, 1)], adaptive=False)
-    >>> w = reference_window(p, (0.5, 0.5, 0.0), 12, start_index=0)
-    >>> w[-1].round(4).tolist(), p.turn_indices.tolist()
-    ([2.5, 0.5, 1.5708], [10])
-
-    Near the corner it goes on round it, and a robot yaw of 2*pi shifts the yaws by a turn:
-
-    >>> w = reference_window(p, (2.3, 0.5, 2 * np.pi), 6, start_index=9)
-    >>> w[:, 1].tolist()
-    [0.5, 0.5, 0.7, 0.9, 1.1, 1.3]
-    >>> (w[:, 2] - 2 * np.pi).round(4).tolist()
-    [0.0, 1.5708, 1.5708, 1.5708, 1.5708, 1.5708]
-    """
-    if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
-        raise ValueError(f"horizon must be an int >= 1, got {horizon!r}")
-    if start_index < 0:
-        raise ValueError(f"start_index must be >= 0, got {start_index}")
-    x, y, yaw_robot = (float(v) for v in np.asarray(pose, dtype=float).reshape(3))
-    m = len(path)
-    start = min(int(start_index), m - 1)
-    last = m - 1
-    turns = path.turn_indices
-    if turn_correction and turns.size:
-        k = int(np.searchsorted(turns, start, side="left"))
-        if k < turns.size:
-            t = int(turns[k])
-            px, py = path.points[t]
-            if t < start + horizon and math.hypot(px - x, py - y) > threshold:
-                last = t
-    idx = np.minimum(np.arange(start, start + horizon), last)
-    window = np.empty((horizon, 3))
-    window[:, :2] = path.points[idx]
-    yaw = path.yaw[idx]
-    window[:, 2] = yaw + _TWO_PI * round((yaw_robot - yaw[0]) / _TWO_PI)
-    return window
-
-
-def heading_change(window: ArrayLike) -> float:
-    """Total absolute yaw change (rad) along a window: (N, 3) states or (N,) yaws.
-
-    Examples
-    --------
-    >>> heading_change(np.array([0.0, 0.0, np.pi / 2, np.pi / 2]))
-    1.5707963...
-    """
-    w = np.asarray(window, dtype=float)
-    yaw = w[:, 2] if w.ndim == 2 else w
-    return float(np.abs(np.diff(yaw)).sum())
-
-
-def resample_window(window: ArrayLike, spacing: float, horizon: int) -> np.ndarray:
-    """Resample a reference window at equal arc-length ``spacing``: ``horizon`` points (x, y, yaw).
-
-    Beyond the paper: its windows are consecutive path points, whatever their spacing, so with
-    sparse points (adaptive resolution on a straight run: 0.5 m apart) stage k of the MPC is asked
-    to be k * 0.5 m ahead, several times what the robot can drive in k steps. Spacing the points
-    at ``cruise_speed * dt`` makes the references reachable in time. Each new point takes the yaw
-    of the segment it lies on; past the end the last point is repeated.
-
-    Examples
-    --------
-    An L-shaped window; as in a :class:`ReferencePath`, each point's yaw is the direction of
-    the segment leaving it, so the corner already carries the new heading:
-
-    >>> w = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, np.pi / 2], [1.0, 1.0, np.pi / 2]])
-    >>> resample_window(w, 0.5, 6).round(3)
-    array([[0.   , 0.   , 0.   ],
-           [0.5  , 0.   , 0.   ],
-           [1.   , 0.   , 1.571],
-           [1.   , 0.5  , 1.571],
-           [1.   , 1.   , 1.571],
-           [1.   , 1.   , 1.571]])
-    """
-    window = np.asarray(window, dtype=float)
-    if window.ndim != 2 or window.shape[1] != 3 or len(window) == 0:
-        raise ValueError(f"window must have shape (M, 3), got {window.shape}")
-    if not spacing > 0 or horizon < 1:
-        raise ValueError(f"spacing must be > 0 and horizon >= 1, got {spacing} and {horizon}")
-    arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(window[:, :2], axis=0).T))]
-    s = np.minimum(spacing * np.arange(horizon), arc[-1])
-    on = np.clip(np.searchsorted(arc, s, side="right") - 1, 0, len(window) - 1)
-    x, y = np.interp(s, arc, window[:, 0]), np.interp(s, arc, window[:, 1])
-    return np.column_stack([x, y, window[on, 2]])

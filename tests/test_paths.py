@@ -14,6 +14,7 @@ from mwnav.paths import (
     build_reference_path,
     heading_change,
     nearest_index,
+    point_window,
     reference_window,
 )
 
@@ -267,3 +268,58 @@ def test_resample_window_spaces_points_evenly_along_the_path():
     assert np.all(np.abs(np.diff(window[:, 2])) < np.pi)
     with pytest.raises(ValueError, match="spacing"):
         resample_window(raw, 0.0, 20)
+
+
+# --- point tracking ------------------------------------------------------------------------
+def test_point_window_holds_the_next_point_over_the_horizon():
+    p = build_reference_path(L_PATH, adaptive=False)
+    w = point_window(p, (0.5, 0.5, 0.0), 7, start_index=0, advance_within=0.1)
+    assert w.shape == (7, 3) and np.all(w == w[0])
+    assert w[0].tolist() == pytest.approx([0.7, 0.5, 0.0])  # point 1: point 0 is under the robot
+
+
+def test_point_window_ends_on_the_last_point_and_unwraps_yaw():
+    p = build_reference_path(L_PATH, adaptive=False)
+    end = p.points[-1]
+    pose = (end[0], end[1] - 0.01, 2 * PI + PI / 2)
+    w = point_window(p, pose, 3, start_index=len(p) - 2, advance_within=0.25)  # all are near
+    assert w[0, :2].tolist() == pytest.approx(end.tolist())
+    assert w[0, 2] == pytest.approx(2 * PI + PI / 2)  # the path's pi/2, one turn up
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"horizon": 0}, "horizon must be an int >= 1"),
+        ({"start_index": -1}, "start_index must be >= 0"),
+        ({"advance_within": -0.1}, "advance_within must be >= 0"),
+        ({"advance_within": math.nan}, "advance_within must be >= 0"),
+    ],
+)
+def test_point_window_rejects_bad_arguments(kwargs, match):
+    p = build_reference_path(L_PATH, adaptive=False)
+    args = {"horizon": 3, "start_index": 0, "advance_within": 0.1, **kwargs}
+    horizon = args.pop("horizon")
+    with pytest.raises(ValueError, match=match):
+        point_window(p, (0.5, 0.5, 0.0), horizon, **args)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    moves=st.lists(st.integers(0, 3), min_size=1, max_size=12),
+    start=st.integers(0, 200),
+    x=st.floats(-2, 8),
+    y=st.floats(-2, 8),
+    yaw=st.floats(-20, 20),
+    radius=st.floats(0, 1),
+)
+def test_point_window_target_is_the_first_point_beyond_the_radius(moves, start, x, y, yaw, radius):
+    p = build_reference_path(walk((0, 0), moves), adaptive=False)
+    w = point_window(p, (x, y, yaw), 4, start_index=start, advance_within=radius)
+    assert np.all(w == w[0])
+    first = min(start, len(p) - 1)
+    far = [k for k in range(first, len(p)) if math.dist(p.points[k], (x, y)) > radius]
+    k = far[0] if far else len(p) - 1
+    assert w[0, :2].tolist() == p.points[k].tolist()
+    assert abs(w[0, 2] - yaw) <= PI + 1e-9
+    assert math.remainder(w[0, 2] - p.yaw[k], 2 * PI) == pytest.approx(0.0, abs=1e-9)
