@@ -83,3 +83,64 @@ def test_unwrap_towards_arrays_broadcast():
     assert out.shape == (3,)
     assert np.allclose(out, [3 * PI / 2, 0.0, 7.0 - 2 * PI])
     assert np.all(np.abs(out - PI) <= PI)
+
+
+# --- Algorithm 2 against the loop's unwrapping -----------------------------------------------
+# The loop never calls fix_yaw: reference_window shifts the window's yaws by whole turns so the
+# first is within pi of the robot's (wrapped) yaw. What the MPC sees of a yaw is the error
+# reference - state, so the two agree when they give the same error for the first reference
+# (the one Algorithm 2 is applied to, in the paper and in the authors' code). They may only
+# differ at an exact half turn, where both directions are equally short.
+def _algorithm2_error(cur: float, ref: float) -> float:
+    fixed_cur, fixed_ref = fix_yaw(cur, ref)
+    return fixed_ref - fixed_cur
+
+
+def _half_turn(error: float) -> bool:
+    return abs(abs(error) - PI) < 1e-9
+
+
+@given(angles, angles)
+def test_unwrapping_gives_algorithm_2s_yaw_error(cur, ref):
+    alg2 = _algorithm2_error(cur, ref)
+    ours = unwrap_towards(ref, cur) - cur
+    assert math.remainder(alg2 - ours, 2 * PI) == pytest.approx(0.0, abs=1e-12)
+    if not _half_turn(alg2):
+        assert ours == pytest.approx(alg2, abs=1e-12)
+    assert abs(ours) <= PI + 1e-12 and abs(alg2) <= PI + 1e-12  # both the short way
+
+
+@given(
+    angles,
+    st.floats(min_value=-12.0, max_value=12.0, allow_nan=False),
+    st.floats(min_value=-PI / 2, max_value=PI / 2),
+)
+def test_reference_window_first_yaw_matches_algorithm_2(cur, path_yaw, bend):
+    from mwnav.paths import ReferencePath, reference_window
+
+    # A two-point path whose yaws are any continuous pair (a path's yaw leaves [-pi, pi]).
+    points = np.array([[0.0, 0.0], [1.0, 0.0]])
+    path = ReferencePath(
+        points=points,
+        yaw=np.array([path_yaw, path_yaw + bend]),
+        turn_indices=np.array([], dtype=int),
+        cell_indices=np.array([0, 1]),
+        cells=((0, 0), (1, 0)),
+        cell_size=1.0,
+        arc=np.array([0.0, 1.0]),
+        tree=None,
+    )
+    window = reference_window(path, (0.0, 0.0, cur), 2, start_index=0, turn_correction=False)
+    ours = window[0, 2] - cur
+    alg2 = _algorithm2_error(cur, float(wrap_to_pi(path_yaw)))
+    if not _half_turn(alg2):
+        assert ours == pytest.approx(alg2, abs=1e-9)
+    # The rest of the window keeps the path's continuity (one shift for all), where Algorithm 2
+    # applied point by point could put a 2*pi jump inside the window.
+    assert window[1, 2] - window[0, 2] == pytest.approx(bend, abs=1e-9)
+
+
+def test_at_a_half_turn_both_are_half_turns_possibly_opposite():
+    cur, ref = PI / 2, -PI / 2
+    assert abs(_algorithm2_error(cur, ref)) == pytest.approx(PI)
+    assert abs(unwrap_towards(ref, cur) - cur) == pytest.approx(PI)
