@@ -34,6 +34,7 @@ from mwnav.paths import (
     ReferencePath,
     build_reference_path,
     nearest_index,
+    point_window,
     reference_window,
     resample_window,
 )
@@ -73,6 +74,13 @@ class NavigatorConfig:
         Beyond the paper: space the MPC's reference points at ``cruise_speed * dt`` along the
         path instead of using consecutive path points (see :func:`mwnav.paths.resample_window`).
         Off by default, so that adaptive resolution has the paper's effect on the references.
+    tracking : {"path", "point"}
+        Path tracking (the paper's choice, default): the MPC tracks the next ``horizon`` path
+        points. Point tracking (Section IV-D5, the alternative the paper argues against): only
+        the next path point, held over the horizon (:func:`mwnav.paths.point_window`), so the
+        reference speed is zero after the first stage and the robot slows at every point.
+    point_radius : float
+        Point tracking: a path point closer than this to the robot (m) is taken as passed.
     gps_gain, imu_gain : float
         Complementary filter of the pose estimate: each tick the pose is predicted from the last
         command (dead reckoning), then moved this fraction of the way towards the GPS position
@@ -92,6 +100,8 @@ class NavigatorConfig:
     backoff_speed: float = -0.2
     max_fallbacks: int = 3
     resample_window: bool = False
+    tracking: str = "path"
+    point_radius: float = 0.1
     gps_gain: float = 1.0
     imu_gain: float = 1.0
 
@@ -107,6 +117,14 @@ class NavigatorConfig:
                 raise ValueError(
                     f"NavigatorConfig.{name} must be positive, got {getattr(self, name)}"
                 )
+        if self.tracking not in ("path", "point"):
+            raise ValueError(
+                f"NavigatorConfig.tracking must be 'path' or 'point', got {self.tracking!r}"
+            )
+        if not (math.isfinite(self.point_radius) and self.point_radius >= 0):
+            raise ValueError(
+                f"NavigatorConfig.point_radius must be >= 0 metres, got {self.point_radius!r}"
+            )
         if self.ordering_cost not in ("euclidean", "path"):
             raise ValueError(
                 f"NavigatorConfig.ordering_cost must be 'euclidean' or 'path', "
@@ -353,15 +371,24 @@ class Navigator:
     def _control(self, pose: np.ndarray) -> Command:
         horizon = self.mpc.config.horizon
         self.progress = nearest_index(self.path, pose[:2], min_index=self.progress)
-        window = reference_window(
-            self.path,
-            pose,
-            4 * horizon if self.config.resample_window else horizon,
-            start_index=self._first_point_ahead(pose),
-            turn_correction=self.features.turn_correction,
-            threshold=self.config.path.turn_threshold,
-        )
-        if self.config.resample_window:
+        if self.config.tracking == "point":  # Section IV-D5: only the next point, held
+            window = point_window(
+                self.path,
+                pose,
+                horizon,
+                start_index=self._first_point_ahead(pose),
+                advance_within=self.config.point_radius,
+            )
+        else:
+            window = reference_window(
+                self.path,
+                pose,
+                4 * horizon if self.config.resample_window else horizon,
+                start_index=self._first_point_ahead(pose),
+                turn_correction=self.features.turn_correction,
+                threshold=self.config.path.turn_threshold,
+            )
+        if self.config.resample_window and self.config.tracking == "path":
             spacing = self.config.cruise_speed * self.mpc.config.dt
             window = resample_window(window, spacing, horizon)
         self.window = self._window_this_tick = window
