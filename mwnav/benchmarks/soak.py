@@ -176,7 +176,8 @@ def _outcome(row: dict) -> str:
         return f"timeout after {row['sim_time']:.1f} simulated s"
     if _clean(row):
         return "clean success"
-    parts = [f"{row['collisions']} contacts"] if row["collisions"] else []
+    n = row["collisions"]
+    parts = [f"{n} contact" + ("s" if n != 1 else "")] if n else []
     parts += [f"{row['missed']} missed"] if row["missed"] else []
     parts += [f"{row['false_unreachable']} false unreachable"] if row["false_unreachable"] else []
     return ", ".join(parts) or "not a success"
