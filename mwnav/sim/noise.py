@@ -1,7 +1,7 @@
 """Named sensor-noise levels for the simulator: ``"none"``, ``"realistic"`` and ``"harsh"``.
 
-Each preset sets the Gaussian noise and the dropout probability of the three sensors and leaves
-every other simulator setting as it was (physics step, number of LiDAR rays, ...):
+Each preset sets the Gaussian noise and the dropout probability of the LiDAR, the GPS and the IMU
+and leaves every other simulator setting as it was (physics step, LiDAR rays, odometry, ...):
 
 ============  ====================  ===================  =====================
 preset        LiDAR range           GPS position         IMU yaw
@@ -59,8 +59,9 @@ def noise_preset(name: str, *, base: SimConfig | None = None) -> SimConfig:
     name : str
         One of :data:`NOISE_PRESETS`.
     base : SimConfig, optional
-        Settings to start from (default ``SimConfig()``): only the sensors' ``noise_std`` and
-        ``dropout`` are replaced, everything else (physics step, LiDAR rays, ...) is kept.
+        Settings to start from (default ``SimConfig()``): only the LiDAR's, the GPS's and the
+        IMU's ``noise_std`` and ``dropout`` are replaced; everything else (physics step, LiDAR
+        rays, wheel odometry, ...) is kept.
 
     Returns
     -------
