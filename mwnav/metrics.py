@@ -13,6 +13,14 @@ Jerk, eq. 15-16
 Traversal time, control frequency
     simulated seconds from start to the goal; control ticks per wall-clock second of the whole
     stack.
+
+As the paper most likely computed them
+    The authors' code logs, each tick, the distance to the nearest *reference point* (its KD-tree
+    query over the path's points, 0.25 m apart) and the *commanded* velocities. So
+    :class:`Metrics` also carries ``cte_rms_points`` (:func:`nearest_point_distance`: the
+    distance to the nearest vertex, which adds the along-track offset between points, up to
+    half their spacing, to the cross-track error) and ``jerk_linear_cmd``/``jerk_angular_cmd``
+    (eq. 15-16 as printed on the commands, not on the executed velocities).
 """
 
 from __future__ import annotations
@@ -24,6 +32,7 @@ import numpy as np
 __all__ = [
     "Metrics",
     "cross_track_error",
+    "nearest_point_distance",
     "rms",
     "jerk_paper",
     "jerk_true",
@@ -55,6 +64,24 @@ def cross_track_error(point: np.ndarray, polyline: np.ndarray) -> float:
     s = np.where(length2 > 0, np.einsum("ij,ij->i", p - a, ab) / safe, 0.0)
     closest = a + np.clip(s, 0.0, 1.0)[:, None] * ab
     return float(np.min(np.hypot(*(closest - p).T)))
+
+
+def nearest_point_distance(point: np.ndarray, points: np.ndarray) -> float:
+    """Distance from ``point`` (x, y) to the nearest of ``points`` (M, 2): the vertices only.
+
+    The paper's reading of the cross-track error (see the module docstring): unlike
+    :func:`cross_track_error`, a robot exactly on the path between two points is counted as
+    off it by its distance to the nearer point.
+
+    Examples
+    --------
+    >>> line = np.array([[0.0, 0.0], [0.25, 0.0]])
+    >>> nearest_point_distance(np.array([0.1, 0.0]), line), cross_track_error([0.1, 0.0], line)
+    (0.1, 0.0)
+    """
+    p = np.asarray(point, dtype=float).reshape(2)
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    return float(np.min(np.hypot(pts[:, 0] - p[0], pts[:, 1] - p[1])))
 
 
 def rms(values: np.ndarray) -> float:
@@ -139,6 +166,12 @@ class Metrics:
         Waypoints the robot found walled in on its known map and skipped.
     success : bool
         Every reachable waypoint and the goal reached, with no collision.
+    cte_rms_points : float
+        RMS distance to the nearest *point* of the active reference path, m (the paper's most
+        likely reading; NaN when not computed).
+    jerk_linear_cmd, jerk_angular_cmd : float
+        Eq. 15-16 as printed on the *commanded* v and w (the authors' code logs the commands;
+        NaN when not computed).
     """
 
     cte_rms: float
@@ -153,6 +186,9 @@ class Metrics:
     reached: list[tuple[int, int]] = field(default_factory=list)
     unreachable: list[tuple[int, int]] = field(default_factory=list)
     success: bool = False
+    cte_rms_points: float = float("nan")
+    jerk_linear_cmd: float = float("nan")
+    jerk_angular_cmd: float = float("nan")
 
     def to_dict(self) -> dict:
         """A JSON-ready dictionary (cells as lists)."""
@@ -173,6 +209,9 @@ class Metrics:
             ("angular jerk, eq. 15-16", f"{self.jerk_angular:.4f}"),
             ("linear jerk (m/s^3)", f"{self.jerk_linear_true:.3f}"),
             ("angular jerk (rad/s^3)", f"{self.jerk_angular_true:.3f}"),
+            ("CTE to nearest point RMS (m)", f"{self.cte_rms_points:.4f}"),
+            ("commanded linear jerk, eq. 15-16", f"{self.jerk_linear_cmd:.4f}"),
+            ("commanded angular jerk, eq. 15-16", f"{self.jerk_angular_cmd:.4f}"),
             ("traversal time (s)", f"{self.traversal_time:.2f}"),
             ("control frequency (Hz)", f"{self.control_hz:.1f}"),
             ("real-time factor", f"{self.realtime_factor:.1f}x"),

@@ -16,14 +16,21 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from mwnav.adaptive import Features
 from mwnav.events import Event, EventKind
 from mwnav.interfaces import Cell, Tick, TickLog
-from mwnav.metrics import Metrics, cross_track_error, jerk_paper, jerk_true, rms
+from mwnav.metrics import (
+    Metrics,
+    cross_track_error,
+    jerk_paper,
+    jerk_true,
+    nearest_point_distance,
+    rms,
+)
 from mwnav.mpc import MPCConfig
 from mwnav.navigator import Navigator, NavigatorConfig
 from mwnav.robot import DiffDrive
@@ -204,7 +211,7 @@ def simulate(
     )  # fmt: skip
     total = len(world.waypoints) + 1
     ticks: list[Tick] = []
-    rows, references, cte = [], [], []
+    rows, references, cte, cte_points = [], [], [], []
     reached = 0
     physics = 0.0
     wall_start = time.perf_counter()
@@ -220,13 +227,27 @@ def simulate(
         if tick.window is not None and tick.path is not None:
             references.append(tick.window[0])
             cte.append(cross_track_error((x, y), tick.path))
+            cte_points.append(nearest_point_distance((x, y), tick.path))
         if progress is not None:
             reached += sum(e.kind == EventKind.WAYPOINT_REACHED for e in tick.events)
             progress(sim.t, reached, total)
         if tick.done:
             break
     wall = time.perf_counter() - wall_start
-    return _result(world, sim, ticks, rows, references, cte, dt, wall, physics)
+    result = _result(world, sim, ticks, rows, references, cte, dt, wall, physics)
+    return _with_paper_metrics(result, ticks, cte_points, dt)
+
+
+def _with_paper_metrics(result: MissionResult, ticks, cte_points, dt: float) -> MissionResult:
+    """Add the metrics as the paper most likely computed them (see :mod:`mwnav.metrics`)."""
+    commands = np.array([tuple(t.command) for t in ticks], dtype=float).reshape(-1, 2)
+    metrics = replace(
+        result.metrics,
+        cte_rms_points=rms(np.asarray(cte_points)),
+        jerk_linear_cmd=jerk_paper(commands[:, 0], dt),
+        jerk_angular_cmd=jerk_paper(commands[:, 1], dt),
+    )
+    return replace(result, metrics=metrics)
 
 
 def _result(world, sim, ticks, rows, references, cte, dt, wall, physics) -> MissionResult:

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from mwnav.metrics import Metrics, cross_track_error, jerk_paper, jerk_true, rms
 
@@ -59,3 +61,29 @@ def test_metrics_to_dict_and_table():
     assert d["reached"] == [[1, 2], [9, 9]] and d["unreachable"] == [[4, 4]]
     text = m.table()
     assert "cross-track error RMS (m)  0.0500" in text and "(4, 4)" in text
+
+
+# --- the paper's reading: distance to the nearest reference point ------------------------------
+def test_nearest_point_distance_counts_the_gap_between_points():
+    from mwnav.metrics import nearest_point_distance
+
+    line = np.array([[0.0, 0.0], [0.25, 0.0], [0.5, 0.0]])
+    assert nearest_point_distance(np.array([0.125, 0.0]), line) == pytest.approx(0.125)
+    assert cross_track_error(np.array([0.125, 0.0]), line) == 0.0
+    assert nearest_point_distance(np.array([0.25, 0.3]), line) == pytest.approx(0.3)
+
+
+@given(
+    st.lists(st.tuples(st.floats(-5, 5), st.floats(-5, 5)), min_size=1, max_size=12),
+    st.floats(-6, 6),
+    st.floats(-6, 6),
+)
+def test_nearest_point_is_never_nearer_than_the_polyline(vertices, x, y):
+    from mwnav.metrics import nearest_point_distance
+
+    poly = np.array(vertices)
+    near = nearest_point_distance(np.array([x, y]), poly)
+    cte = cross_track_error(np.array([x, y]), poly)
+    assert near >= cte - 1e-9
+    gap = np.max(np.hypot(*np.diff(poly, axis=0).T)) if len(poly) > 1 else 0.0
+    assert near <= np.hypot(cte, gap / 2) + 1e-9  # at most half a segment along it
