@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.mwnav-installed
 # Extra options for `make lab`, e.g. LAB_ARGS="--no-browser --port=8899" (the browser test uses it).
 LAB_ARGS ?=
 
-.PHONY: setup demo test lint format lab bench clean
+.PHONY: setup demo test lint format lab bench book clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -14,7 +14,7 @@ $(PY):
 # Reinstall only when the dependencies change.
 $(STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,dask,bench,lab]'
+	$(PY) -m pip install --quiet -e '.[test,dask,bench,lab,book]'
 	touch $@
 
 setup: $(STAMP)
@@ -37,6 +37,10 @@ lint:
 ## The lessons in JupyterLab. No matplotlib backend is forced: the kernel draws figures inline.
 lab: setup
 	$(VENV)/bin/jupyter lab $(LAB_ARGS) notebooks/
+
+## The course site: README, the seven lessons executed in full, the tutorials -> build/book/ (offline).
+book: setup
+	$(PY) docs/book/build.py --out build/book
 
 bench: setup
 	$(VENV)/bin/mwnav bench ordering
