@@ -60,7 +60,10 @@ def test_metrics_to_dict_and_table():
     d = m.to_dict()
     assert d["reached"] == [[1, 2], [9, 9]] and d["unreachable"] == [[4, 4]]
     text = m.table()
-    assert "cross-track error RMS (m)  0.0500" in text and "(4, 4)" in text
+    rows = dict(line.rsplit("  ", 1) for line in text.splitlines())
+    assert [v.strip() for k, v in rows.items() if k.startswith("cross-track")] == ["0.0500"]
+    assert "(4, 4)" in text
+    assert [v.strip() for k, v in rows.items() if k.startswith("CTE to nearest")] == ["nan"]
 
 
 # --- the paper's reading: distance to the nearest reference point ------------------------------
