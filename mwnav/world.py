@@ -16,20 +16,40 @@ import os
 from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["Cell", "GridWorld", "InvalidWorld", "Task", "cell_center", "cell_of"]
+from mwnav.world_json import (
+    InvalidWorld,
+    Unparsed,
+    _as_cell,
+    _as_cells,
+    _is_int,
+    load_object,
+    read_text,
+    short,
+)
+
+__all__ = [
+    "CELL_SIZE_RANGE",
+    "MAX_SIZE",
+    "Cell",
+    "GridWorld",
+    "InvalidWorld",
+    "Task",
+    "cell_center",
+    "cell_of",
+    "check_fits",
+]
 
 Cell = tuple[int, int]
 
 _JSON_KEYS = ("size", "start", "goal", "waypoints", "obstacles", "cell_size")
 
-
-class InvalidWorld(ValueError):
-    """A world description that cannot be a world; the message names the field and the cell."""
+MAX_SIZE = 200  #: cells per side; why, in :class:`GridWorld`
+CELL_SIZE_RANGE = (0.1, 100.0)  #: metres; why, in :class:`GridWorld`
+MAX_LISTED = 1_000_000  #: obstacle entries (repeats allowed); waypoints: at most size**2
 
 
 def cell_center(cell: Cell, cell_size: float = 1.0) -> tuple[float, float]:
@@ -54,29 +74,6 @@ def cell_of(x: float, y: float, cell_size: float = 1.0) -> Cell:
     if not (math.isfinite(x) and math.isfinite(y)):
         raise ValueError(f"cell_of needs finite coordinates, got ({x}, {y})")
     return (math.floor(x / cell_size), math.floor(y / cell_size))
-
-
-def _is_int(value: Any) -> bool:
-    # bool is a subclass of int, but True is no grid index: reject it explicitly.
-    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
-
-
-def _as_cell(value: Any, name: str) -> Cell:
-    """Normalise ``value`` to an ``(i, j)`` tuple of Python ints or raise InvalidWorld naming it."""
-    if isinstance(value, str | bytes) or not isinstance(value, Iterable):
-        raise InvalidWorld(f"{name} {value!r} is not a cell: give a pair of ints [i, j]")
-    items = tuple(value)
-    if len(items) != 2 or not all(_is_int(v) for v in items):
-        raise InvalidWorld(f"{name} {value!r} is not a cell: give a pair of ints [i, j]")
-    return (int(items[0]), int(items[1]))
-
-
-def _as_cells(values: Any, name: str) -> list[Cell]:
-    if isinstance(values, str | bytes | dict) or not isinstance(values, Iterable):
-        raise InvalidWorld(f"{name} must be a list of cells [[i, j], ...], got {values!r}")
-    if isinstance(values, set | frozenset):
-        values = sorted(values)  # a stable index for the messages
-    return [_as_cell(v, f"{name}[{k}]") for k, v in enumerate(values)]
 
 
 class _Grid:
@@ -105,19 +102,20 @@ class _Grid:
 
 def _check_layout(obj: Any) -> None:
     """Validate and normalise the fields common to GridWorld and Task (in place, frozen-safe)."""
-    if not _is_int(obj.size):
-        raise InvalidWorld(f"size must be an int, got {obj.size!r}")
-    if obj.size < 2:
-        raise InvalidWorld(f"size must be at least 2, got {obj.size}")
+    lo, hi = CELL_SIZE_RANGE
+    if not (_is_int(obj.size) and 2 <= obj.size <= MAX_SIZE):
+        raise InvalidWorld(f"size must be an int from 2 to {MAX_SIZE}, got {short(obj.size)}")
     size = int(obj.size)
     cs = obj.cell_size
-    if not isinstance(cs, int | float | np.integer | np.floating) or isinstance(cs, bool):
-        raise InvalidWorld(f"cell_size must be a number of metres, got {cs!r}")
-    if not (math.isfinite(cs) and cs > 0):
-        raise InvalidWorld(f"cell_size must be finite and > 0 metres, got {cs}")
+    number = isinstance(cs, int | float | np.integer | np.floating) and not isinstance(cs, bool)
+    if not (number or isinstance(cs, Unparsed)):
+        raise InvalidWorld(f"cell_size must be a number of metres, got {short(cs)}")
+    # Compared before float(): an int like 10**400 compares exactly but does not convert.
+    if isinstance(cs, Unparsed) or not lo <= cs <= hi:  # NaN fails the comparison too
+        raise InvalidWorld(f"cell_size must be from {lo} to {hi} metres, got {short(cs)}")
     start = _as_cell(obj.start, "start")
     goal = _as_cell(obj.goal, "goal")
-    waypoints = _as_cells(obj.waypoints, "waypoints")
+    waypoints = _as_cells(obj.waypoints, "waypoints", size * size)
     for name, cell in [("start", start), ("goal", goal)] + [
         (f"waypoints[{k}]", w) for k, w in enumerate(waypoints)
     ]:
@@ -174,6 +172,20 @@ class GridWorld(_Grid):
     Validated on construction: bad input raises :class:`InvalidWorld` naming the field and cell.
     Immutable and hashable; cells are normalised to tuples of ints, obstacles to a frozenset.
 
+    Limits, checked before anything is allocated:
+
+    - ``size`` from 2 to :data:`MAX_SIZE` = 200 cells per side. The known map is a networkx
+      graph of ``size**2`` nodes and the planner searches it on every replan: at 200 x 200 the
+      empty graph takes 37 MB (tracemalloc) and 0.6 s to build, and one corner-to-corner A* 0.4 s
+      (2 shared cores, load average 6). Memory grows with ``size**2``, A* a bit faster; the paper's
+      worlds are 10 x 10.
+    - ``cell_size`` from 0.1 to 100 m: below 0.1 m the known map's hit push (2 cm) and the LiDAR's
+      noise are a large part of a cell; above 100 m the LiDAR (10 m range) sees no wall from a
+      cell's centre and the world's extent leaves the MPC's numerically safe range. A robot also
+      needs cells at least as wide as itself: :func:`check_fits`.
+    - at most ``size**2`` waypoints and :data:`MAX_LISTED` obstacle entries; any iterable, even
+      an endless one, is read only that far.
+
     Examples
     --------
     >>> world = mwnav.GridWorld(3, (0, 0), (2, 2), [(0, 2)], [(1, 1)])
@@ -194,7 +206,7 @@ class GridWorld(_Grid):
 
     def __post_init__(self) -> None:
         _check_layout(self)
-        obstacles = _as_cells(self.obstacles, "obstacles")
+        obstacles = _as_cells(self.obstacles, "obstacles", MAX_LISTED)
         for k, cell in enumerate(obstacles):
             if not self.in_bounds(cell):
                 raise InvalidWorld(
@@ -270,15 +282,18 @@ class GridWorld(_Grid):
         >>> world == mwnav.GridWorld.random(7)
         True
         """
-        lo, hi = (n_obstacles, n_obstacles) if _is_int(n_obstacles) else tuple(n_obstacles)
-        if not (_is_int(size) and size >= 2):
-            raise ValueError(f"size must be an int >= 2, got {size!r}")
+        if not (_is_int(size) and 2 <= size <= MAX_SIZE):
+            raise ValueError(f"size must be an int from 2 to {MAX_SIZE}, got {short(size)}")
         if not (_is_int(n_waypoints) and n_waypoints >= 0):
-            raise ValueError(f"n_waypoints must be an int >= 0, got {n_waypoints!r}")
+            raise ValueError(f"n_waypoints must be an int >= 0, got {short(n_waypoints)}")
+        try:
+            lo, hi = (n_obstacles, n_obstacles) if _is_int(n_obstacles) else tuple(n_obstacles)
+        except (TypeError, ValueError):
+            lo = hi = None
         if not (_is_int(lo) and _is_int(hi) and 0 <= lo <= hi):
             raise ValueError(
                 f"n_obstacles must be an int or a range (lo, hi), 0 <= lo <= hi, "
-                f"got {n_obstacles!r}"
+                f"got {short(n_obstacles)}"
             )
         if lo + n_waypoints + 2 > size * size:
             raise ValueError(
@@ -323,18 +338,12 @@ class GridWorld(_Grid):
         Format: ``{"size": 10, "start": [0, 0], "goal": [9, 9], "waypoints": [[i, j], ...],
         "obstacles": [[i, j], ...], "cell_size": 1.0}`` (``cell_size`` optional).
         """
-        text = _read_text(text_or_path)
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as err:
-            raise InvalidWorld(
-                f"malformed JSON at line {err.lineno} column {err.colno}: {err.msg}"
-            ) from None
-        if not isinstance(data, dict):
-            raise InvalidWorld(f"a world must be a JSON object {{...}}, got {type(data).__name__}")
+        data = load_object(read_text(text_or_path))
         unknown = sorted(set(data) - set(_JSON_KEYS))
         if unknown:
-            raise InvalidWorld(f"unknown field {unknown[0]!r}: the fields are {list(_JSON_KEYS)}")
+            raise InvalidWorld(
+                f"unknown field {short(unknown[0])}: the fields are {list(_JSON_KEYS)}"
+            )
         missing = [k for k in _JSON_KEYS[:-1] if k not in data]
         if missing:
             needs = list(_JSON_KEYS[:-1])
@@ -349,38 +358,33 @@ class GridWorld(_Grid):
         )
 
 
-def _read_text(text_or_path: str | os.PathLike[str]) -> str:
-    if isinstance(text_or_path, os.PathLike):
-        path = Path(text_or_path)
-    elif isinstance(text_or_path, str):
-        stripped = text_or_path.lstrip()
-        if stripped.startswith(("{", "[")):
-            return text_or_path
-        try:
-            is_file = os.path.isfile(text_or_path)
-        except (OSError, ValueError):  # e.g. a name too long or with NUL: not a path
-            is_file = False
-        if not is_file:
-            if stripped.endswith(".json") or os.sep in stripped:
-                raise InvalidWorld(f"world file {text_or_path!r} does not exist")
-            try:  # neither JSON-looking nor a file: JSON like `3` or a mistyped file name
-                json.loads(text_or_path)
-            except json.JSONDecodeError:
-                raise InvalidWorld(
-                    f"{text_or_path[:60]!r} is not JSON text and no world file of that name "
-                    "exists: give a path to an existing file or the world as JSON"
-                ) from None
-            return text_or_path
-        path = Path(text_or_path)
-    else:
-        kind = type(text_or_path).__name__
-        raise InvalidWorld(f"from_json needs JSON text or a path, got {kind}")
-    try:
-        return path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InvalidWorld(f"world file {str(path)!r} does not exist") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise InvalidWorld(f"world file {str(path)!r} cannot be read: {err}") from None
+def check_fits(world: GridWorld | Task, robot: Any) -> None:
+    """Refuse a world whose cells are narrower than ``robot`` (:class:`~mwnav.robot.DiffDrive`).
+
+    A path runs through cell centres, one cell wide between obstacles: with cells narrower than
+    the robot's base it touches the walls on every such corridor (a 0.5 m grid and the 0.54 m
+    base gave hundreds of contacts and a mission that never ended).
+
+    Raises
+    ------
+    InvalidWorld
+        Naming ``cell_size``, its value and the robot's diameter.
+
+    Examples
+    --------
+    >>> world = mwnav.GridWorld(4, (0, 0), (3, 3), [], cell_size=0.5)
+    >>> check_fits(world, mwnav.DiffDrive())
+    Traceback (most recent call last):
+    ...
+    mwnav.world.InvalidWorld: cell_size 0.5 m is narrower than the robot (diameter 0.54 m): \
+use cells of at least 0.54 m
+    """
+    diameter = float(robot.diameter)
+    if world.cell_size < diameter:
+        raise InvalidWorld(
+            f"cell_size {world.cell_size:g} m is narrower than the robot "
+            f"(diameter {diameter:g} m): use cells of at least {diameter:g} m"
+        )
 
 
 def _flood(size: int, blocked: frozenset[Cell], start: Cell) -> frozenset[Cell]:

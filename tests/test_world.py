@@ -58,9 +58,14 @@ def test_geometry_helpers():
 @pytest.mark.parametrize(
     ("changes", "message"),
     [
-        ({"size": 1}, r"size must be at least 2, got 1"),
-        ({"size": 5.0}, r"size must be an int, got 5\.0"),
-        ({"size": True}, r"size must be an int, got True"),
+        ({"size": 1}, r"size must be an int from 2 to 200, got 1$"),
+        ({"size": 5.0}, r"size must be an int from 2 to 200, got 5\.0"),
+        ({"size": True}, r"size must be an int from 2 to 200, got True"),
+        ({"size": 201}, r"size must be an int from 2 to 200, got 201"),
+        ({"size": 10**6}, r"size must be an int from 2 to 200, got 1000000$"),
+        ({"size": 10**18}, r"size must be an int from 2 to 200, got 1000000000000000000$"),
+        ({"size": 10**400}, r"size must be an int from 2 to 200, got 1000000000…\(401 chars\)$"),
+        ({"size": float("nan")}, r"size must be an int from 2 to 200, got nan"),
         ({"start": [0, 0, 1]}, r"start \[0, 0, 1\] is not a cell"),
         ({"goal": [4.0, 4]}, r"goal \[4\.0, 4\] is not a cell"),
         ({"goal": "44"}, r"goal '44' is not a cell"),
@@ -84,8 +89,16 @@ def test_geometry_helpers():
         ({"waypoints": [[0, 0]]}, r"waypoints\[0\] \(0, 0\) equals the start"),
         ({"waypoints": [[1, 1], [4, 4]]}, r"waypoints\[1\] \(4, 4\) equals the goal"),
         ({"goal": [0, 0]}, r"start and goal are the same cell \(0, 0\)"),
-        ({"cell_size": 0}, r"cell_size must be finite and > 0 metres, got 0"),
-        ({"cell_size": -1.5}, r"cell_size must be finite and > 0 metres, got -1\.5"),
+        ({"cell_size": 0}, r"cell_size must be from 0\.1 to 100\.0 metres, got 0$"),
+        ({"cell_size": 5e-324}, r"cell_size must be from 0\.1 to 100\.0 metres, got 5e-324"),
+        ({"cell_size": 1e300}, r"cell_size must be from 0\.1 to 100\.0 metres, got 1e\+300"),
+        (
+            {"cell_size": 10**400},
+            r"cell_size must be from 0\.1 to 100\.0 metres, got 1000000000…\(401 chars\)$",
+        ),
+        ({"cell_size": float("inf")}, r"cell_size must be from 0\.1 to 100\.0 metres, got inf"),
+        ({"cell_size": float("nan")}, r"cell_size must be from 0\.1 to 100\.0 metres, got nan"),
+        ({"cell_size": -1.5}, r"cell_size must be from 0\.1 to 100\.0 metres, got -1\.5"),
         ({"cell_size": "1"}, r"cell_size must be a number"),
         ({"obstacle": []}, r"unknown field 'obstacle'"),
         ({"waypoints": None}, r"missing field 'waypoints'"),
@@ -100,7 +113,7 @@ def test_invalid_world_is_value_error_and_constructor_checks_too():
     assert issubclass(InvalidWorld, ValueError)
     with pytest.raises(InvalidWorld, match=r"waypoints\[0\] \(3, 3\) is on an obstacle"):
         GridWorld(5, (0, 0), (4, 4), [(3, 3)], [(3, 3)])
-    with pytest.raises(InvalidWorld, match="size must be at least 2"):
+    with pytest.raises(InvalidWorld, match="size must be an int from 2 to 200, got 1"):
         Task(1, 1.0, (0, 0), (0, 1), ())
 
 
