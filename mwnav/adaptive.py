@@ -11,17 +11,33 @@ has three modes, each with its own weight set, and switches between them with hy
   (angular speed) make the robot turn decisively instead of cutting the corner;
 - ``"align"``: the robot faces far from the path's direction (after a replan, at the start); the
   yaw dominates so it turns towards the path before driving on.
+
+:class:`YawHoldSchedule` is the authors' own scheme (their code, not the paper's text): one weight
+set while the yaw error is large, another once it is small, and a third, nearly free in speed,
+once the yaw error has stayed small for ``hold_ticks`` ticks. :func:`paper_weights` converts that
+code's weights, written for a model in its own units, to this package's SI units.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mwnav.paths import heading_change
 
-__all__ = ["Features", "WeightSchedule", "AdaptiveWeights"]
+if TYPE_CHECKING:
+    from mwnav.robot import DiffDrive
+
+__all__ = [
+    "Features",
+    "WeightSchedule",
+    "YawHoldSchedule",
+    "AdaptiveWeights",
+    "paper_weights",
+    "PAPER_WEIGHTS",
+]
 
 Weights = tuple[float, float, float, float, float]
 MODES = ("straight", "turn", "align")
@@ -70,15 +86,14 @@ class Features:
         return [cls(bool(a), bool(t), bool(w)) for a, t, w in [*order, (1, 1, 1)]]
 
 
-def _weights(value: object, name: str) -> Weights:
+def _weights(value: object, name: str, owner: str = "WeightSchedule") -> Weights:
     try:
         out = tuple(float(v) for v in value)  # type: ignore[attr-defined]
     except (TypeError, ValueError):
-        raise ValueError(f"WeightSchedule.{name} must be 5 numbers, got {value!r}") from None
+        raise ValueError(f"{owner}.{name} must be 5 numbers, got {value!r}") from None
     if len(out) != 5 or not all(np.isfinite(out)) or min(out) < 0:
         raise ValueError(
-            f"WeightSchedule.{name} must be 5 non-negative numbers (qx, qy, qyaw, rv, rw), "
-            f"got {value!r}"
+            f"{owner}.{name} must be 5 non-negative numbers (qx, qy, qyaw, rv, rw), got {value!r}"
         )
     return out  # type: ignore[return-value]
 
@@ -117,6 +132,93 @@ class WeightSchedule:
                 )
 
 
+# The authors' code (model units): fixed weights, and the adaptive ones by yaw error.
+PAPER_WEIGHTS: dict[str, Weights] = {
+    "fixed": (8190.0, 8190.0, 9990.0, 20.0, 190.0),
+    "turning": (9190.0, 9190.0, 11990.0, 70.0, 600.0),
+    "holding": (9190.0, 9190.0, 11990.0, 70.0, 1100.0),
+    "settled": (7190.0, 7190.0, 9990.0, 0.001, 40.0),
+}
+_PAPER_SCALE = 10.0 / 8190.0  # a common factor: qx = 10 as in MPCConfig; it moves no minimum
+
+
+def paper_weights(name: str, *, robot: DiffDrive | None = None) -> Weights:
+    """One of the authors' weight sets (:data:`PAPER_WEIGHTS`) in SI: ``(qx, qy, qyaw, rv, rw)``.
+
+    The authors' controller models the robot with ``wheel_rad = 1`` and ``rob_diam = 1`` and
+    sends its (v, w) to the wheels through eq. 12 as printed, ``wheel = (v +- w * rob_diam) /
+    wheel_rad``. So its v is the real one divided by the wheel radius r (about 10x), and its w the
+    real one times ``L / (2 r)`` with L the wheel separation (about 2x): ``v_model = k_v v``,
+    ``w_model = k_w w``. A control weight on ``(u_model - u_ref)^2`` is then ``R k^2`` on the SI
+    speed: ``rv = R1 / r^2``, ``rw = R2 (L / 2r)^2``. Positions are metres and yaws radians in
+    both, so Q is unchanged. Finally every weight is multiplied by one common factor (qx of the
+    fixed set becomes 10, as in :class:`~mwnav.mpc.MPCConfig`), which changes no minimiser.
+
+    Parameters
+    ----------
+    name : {"fixed", "turning", "holding", "settled"}
+    robot : DiffDrive, optional
+        Its ``wheel_radius`` and ``wheel_separation`` give ``k_v`` and ``k_w``.
+
+    Examples
+    --------
+    >>> [round(w, 3) for w in mwnav.adaptive.paper_weights("fixed")]
+    [10.0, 10.0, 12.198, 2.517, 0.978]
+    """
+    from mwnav.robot import DiffDrive
+
+    if name not in PAPER_WEIGHTS:
+        raise ValueError(f"unknown weight set {name!r}: choose one of {sorted(PAPER_WEIGHTS)}")
+    robot = robot or DiffDrive()
+    k_v = 1.0 / robot.wheel_radius
+    k_w = robot.wheel_separation / (2.0 * robot.wheel_radius)
+    qx, qy, qyaw, r1, r2 = PAPER_WEIGHTS[name]
+    si = (qx, qy, qyaw, r1 * k_v**2, r2 * k_w**2)
+    return tuple(_PAPER_SCALE * w for w in si)  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class YawHoldSchedule:
+    """The authors' adaptive weights: switch on how long the yaw error has stayed small.
+
+    Each tick the yaw error is the wrapped difference between the window's first reference yaw
+    and the robot's. While it is at least ``tolerance`` the weights are ``turning`` (and the
+    count restarts); below it they are ``holding`` until the error has stayed small for more
+    than ``hold_ticks`` ticks, then ``settled`` (nearly no speed penalty: the robot runs).
+
+    Examples
+    --------
+    >>> s = mwnav.adaptive.YawHoldSchedule.paper()
+    >>> s.hold_ticks, s.tolerance, round(s.settled[3], 5)
+    (90, 0.06, 0.00013)
+    """
+
+    turning: Weights = (10.0, 10.0, 4.0, 1.0, 0.02)
+    holding: Weights = (10.0, 10.0, 4.0, 1.0, 0.1)
+    settled: Weights = (10.0, 10.0, 1.0, 0.1, 0.05)
+    tolerance: float = 0.06
+    hold_ticks: int = 90
+
+    def __post_init__(self) -> None:
+        for name in ("turning", "holding", "settled"):
+            object.__setattr__(self, name, _weights(getattr(self, name), name, "YawHoldSchedule"))
+        if not (np.isfinite(self.tolerance) and self.tolerance > 0):
+            raise ValueError(f"YawHoldSchedule.tolerance must be > 0 rad, got {self.tolerance!r}")
+        if isinstance(self.hold_ticks, bool) or not isinstance(self.hold_ticks, int):
+            raise ValueError(f"YawHoldSchedule.hold_ticks must be an int, got {self.hold_ticks!r}")
+        if self.hold_ticks < 0:
+            raise ValueError(f"YawHoldSchedule.hold_ticks must be >= 0, got {self.hold_ticks}")
+
+    @classmethod
+    def paper(cls, *, robot: DiffDrive | None = None) -> YawHoldSchedule:
+        """The authors' sets and thresholds (0.06 rad, 90 ticks), in SI (:func:`paper_weights`)."""
+        return cls(
+            turning=paper_weights("turning", robot=robot),
+            holding=paper_weights("holding", robot=robot),
+            settled=paper_weights("settled", robot=robot),
+        )
+
+
 class AdaptiveWeights:
     """Pick the weights for each control tick from the reference window, with hysteresis.
 
@@ -142,14 +244,15 @@ class AdaptiveWeights:
     (True, 1)
     """
 
-    def __init__(self, schedule: WeightSchedule | None = None) -> None:
+    def __init__(self, schedule: WeightSchedule | YawHoldSchedule | None = None) -> None:
         self.schedule = WeightSchedule() if schedule is None else schedule
         self.reset()
 
     def reset(self) -> None:
-        """Back to ``"straight"`` with no switch counted."""
-        self.mode = "straight"
+        """Back to the first mode (``"straight"``, or ``"holding"``) with no switch counted."""
+        self.mode = "holding" if isinstance(self.schedule, YawHoldSchedule) else "straight"
         self.switches = 0
+        self.small_yaw_ticks = 0
 
     @property
     def weights(self) -> Weights:
@@ -167,8 +270,10 @@ class AdaptiveWeights:
         if not (np.all(np.isfinite(window)) and np.all(np.isfinite(pose))):
             raise ValueError("x_ref_window and pose must be finite")
         s = self.schedule
-        turning = heading_change(window[:, 2])
         yaw_error = abs((window[0, 2] - pose[2] + np.pi) % (2 * np.pi) - np.pi)
+        if isinstance(s, YawHoldSchedule):
+            return self._switch(self._yaw_hold_mode(s, yaw_error))
+        turning = heading_change(window[:, 2])
         mode = self.mode
         if s.align_enter is not None and (
             yaw_error > s.align_enter or (mode == "align" and yaw_error > s.align_exit)
@@ -178,6 +283,16 @@ class AdaptiveWeights:
             mode = "turn"
         else:
             mode = "straight"
+        return self._switch(mode)
+
+    def _yaw_hold_mode(self, s: YawHoldSchedule, yaw_error: float) -> str:
+        if yaw_error >= s.tolerance:
+            self.small_yaw_ticks = 0
+            return "turning"
+        self.small_yaw_ticks += 1
+        return "settled" if self.small_yaw_ticks > s.hold_ticks else "holding"
+
+    def _switch(self, mode: str) -> Weights:
         if mode != self.mode:
             self.mode = mode
             self.switches += 1

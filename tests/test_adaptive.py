@@ -115,3 +115,56 @@ def test_align_can_be_disabled_and_bad_input_is_rejected():
         aw.update(np.zeros((4, 2)), np.zeros(3))
     with pytest.raises(ValueError, match="must be finite"):
         aw.update(straight_window(), np.array([0.0, np.nan, 0.0]))
+
+
+# --- the authors' scheme: yaw error held small for hold_ticks ticks --------------------------
+def _window(yaw: float) -> np.ndarray:
+    return np.column_stack([np.arange(5) * 0.25, np.zeros(5), np.full(5, yaw)])
+
+
+def test_yaw_hold_schedule_turns_holds_then_settles():
+    from mwnav.adaptive import YawHoldSchedule
+
+    s = YawHoldSchedule(hold_ticks=3)
+    aw = AdaptiveWeights(s)
+    assert aw.mode == "holding"
+    assert aw.update(_window(0.5), np.zeros(3)) == s.turning
+    modes = [aw.update(_window(0.01), np.zeros(3)) for _ in range(5)]
+    assert modes == [s.holding] * 3 + [s.settled] * 2  # settled after more than 3 small ticks
+    assert aw.update(_window(-0.2), np.zeros(3)) == s.turning  # a large error restarts the count
+    assert aw.update(_window(0.0), np.zeros(3)) == s.holding
+    # The yaw error is wrapped: 2*pi + 0.01 is a small error.
+    assert aw.update(_window(2 * np.pi + 0.01), np.zeros(3)) == s.holding
+
+
+def test_paper_weights_scale_controls_by_the_model_units():
+    from mwnav.adaptive import PAPER_WEIGHTS, paper_weights
+    from mwnav.robot import DiffDrive
+
+    robot = DiffDrive()
+    k_v, k_w = 1 / robot.wheel_radius, robot.wheel_separation / (2 * robot.wheel_radius)
+    assert 9.5 < k_v < 10.5 and 1.9 < k_w < 2.2  # "v about 10x, w about 2x"
+    for name, model in PAPER_WEIGHTS.items():
+        si = paper_weights(name, robot=robot)
+        ratio = si[0] / model[0]  # the common factor
+        assert si[:3] == pytest.approx(tuple(ratio * q for q in model[:3]))
+        assert si[3] == pytest.approx(ratio * model[3] * k_v**2)
+        assert si[4] == pytest.approx(ratio * model[4] * k_w**2)
+    with pytest.raises(ValueError, match="unknown weight set 'fast'"):
+        paper_weights("fast")
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"tolerance": 0.0}, "YawHoldSchedule.tolerance must be > 0 rad, got 0.0"),
+        ({"hold_ticks": -1}, "YawHoldSchedule.hold_ticks must be >= 0, got -1"),
+        ({"hold_ticks": 2.5}, "YawHoldSchedule.hold_ticks must be an int, got 2.5"),
+        ({"settled": (1, 2, 3)}, "YawHoldSchedule.settled must be 5 non-negative"),
+    ],
+)
+def test_yaw_hold_schedule_checks_its_fields(kwargs, match):
+    from mwnav.adaptive import YawHoldSchedule
+
+    with pytest.raises(ValueError, match=match):
+        YawHoldSchedule(**kwargs)
