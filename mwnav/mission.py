@@ -35,7 +35,7 @@ from mwnav.mpc import MPCConfig
 from mwnav.navigator import Navigator, NavigatorConfig
 from mwnav.robot import DiffDrive
 from mwnav.sim import SimConfig, Simulator
-from mwnav.world import GridWorld
+from mwnav.world import GridWorld, check_fits
 
 __all__ = ["MissionConfig", "MissionResult", "Trajectory", "simulate"]
 
@@ -199,9 +199,12 @@ def simulate(
     """
     if not isinstance(world, GridWorld):
         raise TypeError(f"simulate() needs a GridWorld, got {type(world).__name__}")
-    if not max_time > 0:
-        raise ValueError(f"max_time must be positive, got {max_time}")
+    if isinstance(max_time, bool) or not isinstance(max_time, int | float | np.number):
+        raise TypeError(f"max_time must be a number of seconds, got {type(max_time).__name__}")
+    if not 0 < max_time < float("inf"):  # NaN fails this too
+        raise ValueError(f"max_time must be finite and > 0 seconds, got {max_time}")
     config = config or MissionConfig()
+    check_fits(world, config.robot)  # cells narrower than the robot: contacts on every corridor
     mpc = mpc or MPCConfig()
     dt = config.control_period or mpc.dt
     sim = Simulator(world, robot=config.robot, config=config.sim, seed=seed)
