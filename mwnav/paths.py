@@ -76,6 +76,20 @@ class PathConfig:
     straight_resolution: int = 1
     turn_threshold: float = 0.43
 
+    @classmethod
+    def paper(cls) -> PathConfig:
+        """The authors' code: 4 points per cell (0.25 m apart), every second dropped on straight
+        runs by adaptive resolution (0.5 m), none dropped next to a turn; corner threshold 0.43 m.
+
+        Examples
+        --------
+        >>> p = build_reference_path([(0, 0), (1, 0), (2, 0)], config=PathConfig.paper(),
+        ...                          adaptive=False)
+        >>> np.diff(p.points[:, 0]).round(2).tolist()[:4]
+        [0.25, 0.25, 0.25, 0.25]
+        """
+        return cls(resolution=3, turn_resolution=3, straight_resolution=1, turn_threshold=0.43)
+
     def __post_init__(self) -> None:
         for name in ("resolution", "turn_resolution", "straight_resolution"):
             value = getattr(self, name)
