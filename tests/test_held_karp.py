@@ -1,4 +1,4 @@
-"""mwnav.held_karp: orders against brute force, every layout and precision, ties, inf, large n."""
+"""mwnav.ordering.held_karp: orders against brute force, layouts, precisions, ties, inf, reuse."""
 
 from __future__ import annotations
 
@@ -11,8 +11,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mwnav import held_karp as hk
 from mwnav import ordering
+from mwnav.ordering import held_karp as hk
+from mwnav.ordering import problem
+from mwnav.ordering.tables import Tables, buffer_size
 
 
 def brute_force(first, inner, last, tol=1e-9):
@@ -80,9 +82,9 @@ def test_every_layout_stores_the_same_values(dtype):
     first, inner, last = costs(n, 4, "thirds", inf_share=0.2)
     expected = reference_values(inner.astype(dtype), last.astype(dtype))
     for low_bits in [0, 1, 3, 5, 7, 8]:
-        tables = hk._Tables(inner, last, range(n), dtype, low_bits)
+        table = Tables(inner, last, range(n), dtype, low_bits)
         for mask in range(1, 1 << n):
-            column = tables.values(mask)
+            column = table.values(mask)
             for a in range(n):
                 assert column[a] == expected.get((a, mask), math.inf), (low_bits, a, mask)
 
@@ -92,7 +94,7 @@ def test_refined_values_are_the_float64_values(kind):
     # Recomputed along the states the float32 table cannot rule out: exactly the float64 DP.
     for seed in range(3):
         first, inner, last = costs(8, seed, kind, inf_share=0.1)
-        refine = hk._Refine(inner, last, hk._Tables(inner, last, range(8), np.float32, 3), 10**6)
+        refine = hk._Refine(inner, last, Tables(inner, last, range(8), np.float32, 3), 10**6)
         for (a, mask), value in reference_values(inner, last).items():
             assert refine(a, mask) == value, (a, mask)
 
@@ -100,7 +102,7 @@ def test_refined_values_are_the_float64_values(kind):
 def test_values_of_a_subset_table_use_global_indices():
     first, inner, last = costs(6, 9, "euclidean")
     nodes = [1, 3, 4, 5]
-    sub = hk._Tables(inner, last, nodes, np.float64, 2)
+    sub = Tables(inner, last, nodes, np.float64, 2)
     full = reference_values(inner[np.ix_(nodes, nodes)], last[nodes])
     for local in range(1, 16):
         mask = sum(1 << nodes[i] for i in range(4) if local >> i & 1)
@@ -120,7 +122,7 @@ def test_exact_ties_in_single_precision_are_decided_in_double(monkeypatch):
     monkeypatch.setattr(hk._Refine, "__call__", spy)
     start, goal = (0, 2), (8, 2)
     waypoints = [(2, 3), (2, 1), (4, 3), (4, 1), (6, 3), (6, 1)]
-    nodes, matrix = ordering._problem(start, waypoints, goal, "euclidean")
+    nodes, matrix = problem.problem(start, waypoints, goal, "euclidean")
     args = matrix[0, 1:-1], matrix[1:-1, 1:-1], matrix[1:-1, -1]
     single = hk.solve(*args, precision="single")
     assert refined, "the tie was not resolved in float64"
@@ -129,13 +131,13 @@ def test_exact_ties_in_single_precision_are_decided_in_double(monkeypatch):
 
 def test_too_many_near_ties_fall_back_to_a_double_table(monkeypatch):
     built = []
-    original = hk._Tables.__init__
+    original = Tables.__init__
 
     def spy(self, inner, last, nodes, dtype, low_bits):
         built.append((len(nodes), np.dtype(dtype).name))
         original(self, inner, last, nodes, dtype, low_bits)
 
-    monkeypatch.setattr(hk._Tables, "__init__", spy)
+    monkeypatch.setattr(Tables, "__init__", spy)
     first, inner, last = np.full(7, 0.1), np.full((7, 7), 0.1), np.full(7, 0.1)
     assert hk.solve(first, inner, last, precision="single") == list(range(7))  # all tie
     assert built[0] == (7, "float32") and built[1][1] == "float64"
@@ -158,13 +160,13 @@ def test_integer_costs_need_no_refinement(monkeypatch):
 @pytest.mark.parametrize("scale", [-1.0, 1e31, 1e-31], ids=["negative", "huge", "tiny"])
 def test_costs_float32_cannot_bound_use_float64(monkeypatch, scale):
     dtypes = []
-    original = hk._Tables.__init__
+    original = Tables.__init__
 
     def spy(self, inner, last, nodes, dtype, low_bits):
         dtypes.append(np.dtype(dtype).name)
         original(self, inner, last, nodes, dtype, low_bits)
 
-    monkeypatch.setattr(hk._Tables, "__init__", spy)
+    monkeypatch.setattr(Tables, "__init__", spy)
     first, inner, last = costs(6, 5, "euclidean")
     inner = inner.copy()
     inner[0, 1] = scale * inner[0, 1]
@@ -187,13 +189,13 @@ def test_inf_everywhere_and_tiny_instances():
 def test_large_instances_agree_across_layouts_and_precisions():
     rng = np.random.default_rng(18)
     cells = [(int(c // 10), int(c % 10)) for c in rng.choice(100, 20, replace=False)]
-    nodes, matrix = ordering._problem(cells[0], cells[2:], cells[1], "euclidean")
+    nodes, matrix = problem.problem(cells[0], cells[2:], cells[1], "euclidean")
     args = matrix[0, 1:-1], matrix[1:-1, 1:-1], matrix[1:-1, -1]  # 18 waypoints
     default = hk.solve(*args)  # float32, blocks of 14 low bits
     assert default == hk.solve(*args, low_bits=18)  # float32, one dense block
     assert default == hk.solve(*args, precision="double", low_bits=11)
     full = [0, *(a + 1 for a in default), 19]
-    assert ordering._path_cost(matrix, full) <= ordering.greedy(cells[0], cells[2:], cells[1]).cost
+    assert problem.path_cost(matrix, full) <= ordering.greedy(cells[0], cells[2:], cells[1]).cost
 
 
 def test_twenty_waypoints_stay_far_below_half_a_gigabyte():
@@ -224,3 +226,67 @@ def test_twenty_waypoints_stay_far_below_half_a_gigabyte():
 def test_bad_arguments(args, kwargs, message):
     with pytest.raises(ValueError, match=message):
         hk.solve(*args, **kwargs)
+
+
+@pytest.mark.parametrize("n", [12, 17])  # dense and blocked layouts, both with long rows
+def test_numpy_buffer_size_is_restored(n):
+    first, inner, last = costs(n, 2, "euclidean")
+    before = np.getbufsize()
+    try:
+        np.setbufsize(4096)  # not numpy's default, nor what the table build uses
+        hk.solve(first, inner, last)
+        assert np.getbufsize() == 4096
+    finally:
+        np.setbufsize(before)
+
+
+def test_numpy_buffer_size_is_restored_after_an_error(monkeypatch):
+    def broken(self, w, to_goal):
+        self._rows(1000)  # the build changes the buffer size, then fails
+        assert np.getbufsize() != 4096
+        raise MemoryError("no room")
+
+    monkeypatch.setattr(Tables, "_dense", broken)
+    before = np.getbufsize()
+    try:
+        np.setbufsize(4096)
+        with pytest.raises(MemoryError):
+            hk.solve(*costs(12, 1, "euclidean"))
+        assert np.getbufsize() == 4096
+    finally:
+        np.setbufsize(before)
+    with buffer_size():  # the context manager alone, without an error
+        np.setbufsize(256)
+    assert np.getbufsize() == before
+
+
+@given(
+    n=st.integers(1, 8),
+    seed=st.integers(0, 2**32 - 1),
+    kind=st.sampled_from(["euclidean", "integer", "thirds", "perturbed"]),
+    precision=st.sampled_from(["single", "double"]),
+)
+@settings(max_examples=80, deadline=None)
+def test_walk_from_any_start_over_any_subset_is_solve(n, seed, kind, precision):
+    first, inner, last = costs(n, seed, kind, inf_share=0.1)
+    table = hk.build(inner, last, precision=precision)
+    rng = np.random.default_rng(seed)
+    for _ in range(3):
+        subset = sorted(rng.choice(n, int(rng.integers(1, n + 1)), replace=False).tolist())
+        start = rng.random(n) * 3
+        expected = hk.solve(start[subset], inner[np.ix_(subset, subset)], last[subset])
+        assert hk.walk(table, start, subset) == [subset[a] for a in expected]
+        assert brute_force(start[subset], inner[np.ix_(subset, subset)], last[subset]) == expected
+
+
+def test_walk_checks_its_arguments():
+    table = hk.build(np.ones((3, 3)), np.ones(3))
+    with pytest.raises(ValueError, match="give 3 costs"):
+        hk.walk(table, np.ones(2))
+    with pytest.raises(ValueError, match=r"subset \[0, 5\]"):
+        hk.walk(table, np.ones(3), [0, 5])
+    with pytest.raises(ValueError, match="nan"):
+        hk.walk(table, np.array([1.0, math.nan, 1.0]))
+    with pytest.raises(ValueError, match=r"give \(n, n\) and n costs"):
+        hk.build(np.ones((3, 2)), np.ones(3))
+    assert hk.walk(table, np.array([-1.0, 0.0, 0.0])) == [0, 1, 2]  # negative: float64

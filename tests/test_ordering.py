@@ -13,8 +13,10 @@ from hypothesis import strategies as st
 
 from mwnav import order_waypoints, tour_cost
 from mwnav import ordering as o
+from mwnav.ordering.permutations import sample_ranks, unrank
 
-METHODS = ["greedy", "best_cost", "probabilistic", "exact"]
+METHODS = ["greedy", "best_cost", "probabilistic", "exact", "heuristic"]
+ALL = [*METHODS, "auto"]
 
 
 def matrix_cost(cells, seed, *, symmetric=True, levels=5, inf_share=0.0):
@@ -97,28 +99,24 @@ def test_every_method_reports_the_cost_of_its_order(cost):
         assert result.cost == tour_cost(cells[0], result.order, cost)  # bit for bit
 
 
-@pytest.mark.parametrize(("small", "low"), [(0, 0), (0, 1), (2, 2), (3, 2), (0, 4)])
-def test_exact_block_layout_agrees(monkeypatch, small, low):
-    """The layout used past 12 waypoints (rows of 2^t entries) forced onto small instances."""
-    rng = np.random.default_rng(small * 10 + low)
+@pytest.mark.parametrize("low_bits", [0, 1, 2, 4])
+def test_exact_block_layout_agrees(low_bits):
+    """The blocked layout that large instances use (low_bits < n), forced onto small ones."""
+    rng = np.random.default_rng(low_bits)
     for trial in range(8):
         n = int(rng.integers(1, 8))
         cells = [(int(c // 10), int(c % 10)) for c in rng.choice(100, n + 2, replace=False)]
         cost = matrix_cost(cells, trial, symmetric=False) if trial % 2 else "euclidean"
         reference = o.best_cost(cells[0], cells[2:], cells[1], cost=cost)
-        monkeypatch.setattr(o, "_SMALL", small)
-        monkeypatch.setattr(o, "_LOW_BITS", low)
-        result = o.exact(cells[0], cells[2:], cells[1], cost=cost)
-        monkeypatch.undo()
+        result = o.exact(cells[0], cells[2:], cells[1], cost=cost, low_bits=low_bits)
         assert (result.order, result.cost) == (reference.order, reference.cost)
 
 
-def test_exact_past_twelve_matches_single_row_layout(monkeypatch):
+def test_exact_past_twelve_matches_single_row_layout():
     rng = np.random.default_rng(13)
     cells = [(int(c // 20), int(c % 20)) for c in rng.choice(400, 15, replace=False)]
-    blocked = o.exact(cells[0], cells[2:], cells[1])  # 13 waypoints: high and low bits
-    monkeypatch.setattr(o, "_SMALL", 13)
-    single = o.exact(cells[0], cells[2:], cells[1])
+    blocked = o.exact(cells[0], cells[2:], cells[1], low_bits=9)  # 13 waypoints: high and low
+    single = o.exact(cells[0], cells[2:], cells[1], low_bits=13)
     assert (blocked.order, blocked.cost) == (single.order, single.cost)
     assert blocked.cost <= o.greedy(cells[0], cells[2:], cells[1]).cost
 
@@ -195,12 +193,10 @@ def test_probabilistic_examines_ceil_share_of_distinct_orders():
         total = math.factorial(n)
         assert result.examined == max(1, math.ceil(total / gamma))
         # Record the orders the same draw examines: all distinct, and the result is their best.
-        ranks = np.concatenate(
-            list(o._sample_ranks(total, result.examined, np.random.default_rng(n)))
-        )
+        ranks = np.concatenate(list(sample_ranks(total, result.examined, np.random.default_rng(n))))
         assert len(ranks) == result.examined == len(set(ranks.tolist()))
         assert ranks.min() >= 0 and ranks.max() < total
-        orders = o._unrank(ranks, n).T
+        orders = unrank(ranks, n)
         costs = [tour_cost(start, [waypoints[k] for k in p] + [goal]) for p in orders]
         assert result.cost == min(costs)
         assert result.order[:-1] in [[waypoints[k] for k in p] for p in orders]
@@ -208,7 +204,7 @@ def test_probabilistic_examines_ceil_share_of_distinct_orders():
 
 def test_unrank_is_lexicographic():
     for n in range(1, 7):
-        decoded = o._unrank(np.arange(math.factorial(n)), n).T.tolist()
+        decoded = unrank(np.arange(math.factorial(n)), n).tolist()
         assert decoded == [list(p) for p in itertools.permutations(range(n))]
 
 
@@ -216,15 +212,13 @@ def test_sampled_orders_are_equally_likely():
     total, count, draws = 24, 6, 1200  # 4 waypoints, gamma = 4
     hits = np.zeros(total, int)
     for seed in range(draws):
-        ranks = np.concatenate(list(o._sample_ranks(total, count, np.random.default_rng(seed))))
+        ranks = np.concatenate(list(sample_ranks(total, count, np.random.default_rng(seed))))
         assert len(set(ranks.tolist())) == count
         hits[ranks] += 1
     expected, sigma = draws * count / total, math.sqrt(draws * 0.25 * 0.75)
     assert np.all(np.abs(hits - expected) < 5 * sigma), hits
     # Not the same few orders every time: the first examined order varies with the seed.
-    firsts = {
-        int(next(o._sample_ranks(total, count, np.random.default_rng(s)))[0]) for s in range(60)
-    }
+    firsts = {int(next(sample_ranks(total, count, np.random.default_rng(s)))[0]) for s in range(60)}
     assert len(firsts) > 15
 
 
@@ -238,41 +232,56 @@ def test_probabilistic_reproducible_with_seed_or_generator():
 
 
 def test_zero_and_one_waypoints():
-    for method in METHODS:
+    for method in ALL:
         assert order_waypoints((0, 0), [], (3, 4), method=method) == [(3, 4)]
-        result = getattr(o, method)((0, 0), [], (3, 4))
-        assert result.cost == 5.0
         assert order_waypoints((0, 0), [(1, 1)], (3, 4), method=method) == [(1, 1), (3, 4)]
+    for method in METHODS:
+        assert getattr(o, method)((0, 0), [], (3, 4)).cost == 5.0
 
 
-@pytest.mark.parametrize("gamma", [0.5, 0, -2, math.nan, math.inf, True, "2"])
-def test_bad_gamma(gamma):
-    with pytest.raises(ValueError, match="gamma must be"):
-        order_waypoints((0, 0), [(1, 1)], (2, 2), method="probabilistic", gamma=gamma)
+@pytest.mark.parametrize(
+    ("gamma", "error"),
+    [(0.5, ValueError), (0, ValueError), (-2, ValueError), (math.nan, ValueError)]
+    + [(math.inf, ValueError), (True, TypeError), ("2", TypeError)],
+)
+@pytest.mark.parametrize("method", ALL)
+def test_bad_gamma_for_every_method(gamma, error, method):
+    with pytest.raises(error, match=r"gamma must be a (finite )?number >= 1"):
+        order_waypoints((0, 0), [(1, 1)], (2, 2), method=method, gamma=gamma)
 
 
-def test_unknown_method_lists_known_ones():
-    with pytest.raises(ValueError, match="unknown method 'bcp'.*'greedy'.*'best_cost'.*'exact'"):
+def test_unknown_method_and_cost_list_the_known_ones():
+    with pytest.raises(ValueError, match="unknown method 'bcp'.*'greedy'.*'heuristic'.*'auto'"):
         order_waypoints((0, 0), [(1, 1)], (2, 2), method="bcp")
+    for method in ALL:
+        with pytest.raises(ValueError, match="unknown cost 'taxicab'.*'euclidean', 'manhattan'"):
+            order_waypoints((0, 0), [(1, 1)], (2, 2), cost="taxicab", method=method)
     with pytest.raises(ValueError, match="unknown cost 'taxicab'"):
-        order_waypoints((0, 0), [(1, 1)], (2, 2), cost="taxicab")
+        tour_cost((0, 0), [(1, 1)], "taxicab")
+    with pytest.raises(ValueError, match="cost must be 'euclidean', 'manhattan' or a callable"):
+        order_waypoints((0, 0), [(1, 1)], (2, 2), cost=3)
 
 
 @pytest.mark.parametrize(
     ("start", "waypoints", "goal", "message"),
     [
-        ((0, 0), [(1.5, 2)], (2, 2), r"waypoints\[0\] \(1\.5, 2\) is not a cell"),
-        ((0, 0), [(1, 1), (True, 2)], (2, 2), r"waypoints\[1\] \(True, 2\) is not a cell"),
-        ("ab", [(1, 1)], (2, 2), r"start 'ab' is not a cell"),
-        ((0, 0), [(1, 1)], (2, 2, 3), r"goal \(2, 2, 3\) is not a cell"),
-        ((0, 0), (1, 1), (2, 2), r"waypoints\[0\] 1 is not a cell"),
+        ((0, 0), [(1.5, 2)], (2, 2), r"waypoints\[0\] must be a pair of ints.*1\.5 is a float"),
+        ((0, 0), [(1, 1), (True, 2)], (2, 2), r"waypoints\[1\] must be .*True is a bool"),
+        ((0, 0), [(1, 1), (2, 2), (3, 3), (math.nan, 0)], (2, 2), r"waypoints\[3\].*is a NaN"),
+        ((0.0, 0), [(1, 1)], (2, 2), r"start must be a pair of ints.*0\.0 is a float"),
+        ("ab", [(1, 1)], (2, 2), r"start must be a pair of ints \(i, j\), got 'ab'"),
+        ((0, 0), [(1, 1)], (2, 2, 3), r"goal must be a pair .*\(2, 2, 3\): 3 elements"),
+        ((0, 0), (1, 1), (2, 2), r"waypoints\[0\] must be a pair of ints \(i, j\), got 1"),
         ((0, 0), "ab", (2, 2), r"waypoints must be a sequence of cells"),
     ],
 )
 def test_bad_cells(start, waypoints, goal, message):
-    for method in METHODS:
-        with pytest.raises(ValueError, match=message):
+    for method in ALL:
+        with pytest.raises(TypeError, match=message):
             order_waypoints(start, waypoints, goal, method=method)
+    if "goal" not in message:  # tour_cost calls the waypoints and the goal "order"
+        with pytest.raises(TypeError, match=message.replace("waypoints", "order")):
+            tour_cost(start, [*waypoints, goal] if isinstance(waypoints, list) else waypoints)
 
 
 def test_nan_cost_is_an_error():
@@ -316,14 +325,40 @@ def test_benchmark_runs_and_prints_its_tables(capsys):
     from mwnav.benchmarks import ordering as bench
 
     row = bench.measure(5, instances=2, repeats=1, seed=3, max_factorial=5)
-    assert set(row.times) >= set(METHODS) and all(t > 0 for t in row.times["exact"])
+    assert set(row.times) >= set(bench.EXACT_METHODS) and all(t > 0 for t in row.times["exact"])
     assert max(row.gaps["exact"]) < 1e-9 and min(row.gaps["greedy"]) >= 0
-    assert all(abs(g) < 1e-9 for g in row.tsp_gap)  # fast-tsp (if installed) agrees
-    assert (
-        bench.main(
-            ["--sizes", "3", "9", "--repeats", "1", "--instances", "1", "--max-factorial", "3"]
-        )
-        == 0
-    )
+    assert all(abs(g) < 1e-9 for g in row.gaps.get("fast_tsp", []))  # fast-tsp agrees
+    args = ["--sizes", "3", "9", "--large", "14", "--repeats", "1", "--instances", "1"]
+    assert bench.main([*args, "--max-factorial", "3"]) == 0
     out = capsys.readouterr().out
     assert "| 3 |" in out and "| 9 |" in out and "—" in out  # best_cost skipped at 9
+    assert "| 14 |" in out and "heuristic max gap %" in out
+
+
+@given(instances(max_waypoints=7))
+@settings(max_examples=40, deadline=None)
+def test_merged_start_goal_encoding_is_the_open_path(case):
+    """The benchmark's n + 1 node encoding: every closed tour costs its open path, so the
+    cheapest closed tour (brute force over them) is the cheapest open path."""
+    from mwnav.benchmarks.ordering import merged_path
+
+    start, waypoints, goal, cost = case
+    if not waypoints:  # one merged node: no tour, nothing to encode
+        return
+    nodes, matrix = o.problem.problem(start, waypoints, goal, cost)
+    n, m = len(waypoints), len(waypoints) + 2
+    merged = np.zeros((n + 1, n + 1))
+    merged[1:, 1:], merged[0, 1:], merged[1:, 0] = (
+        matrix[1:-1, 1:-1],
+        matrix[0, 1:-1],
+        matrix[1:-1, -1],
+    )
+    best = math.inf
+    for perm in itertools.permutations(range(1, n + 1)):
+        tour = [0, *perm]
+        closed = sum(merged[a, b] for a, b in itertools.pairwise([*tour, 0]))
+        seq = merged_path(tour[2:] + tour[:2], m)  # any rotation reads the same path
+        assert seq == [0, *perm, m - 1]
+        assert closed == pytest.approx(o.problem.path_cost(matrix, seq), rel=1e-12)
+        best = min(best, closed)
+    assert best == pytest.approx(brute_force(start, waypoints, goal, cost)[0], rel=1e-12)

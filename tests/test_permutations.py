@@ -1,4 +1,4 @@
-"""mwnav.permutations: distinct, uniform, reproducible samples of orders; ranks decode exactly."""
+"""mwnav.ordering.permutations: distinct, uniform, reproducible samples; ranks decode exactly."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from scipy import stats
 
 from mwnav import ordering
-from mwnav.permutations import MAX_N, sample_orders, sample_ranks, sample_size, unrank
+from mwnav.ordering.permutations import MAX_N, sample_orders, sample_ranks, sample_size, unrank
 
 
 def lehmer_rank(order) -> int:

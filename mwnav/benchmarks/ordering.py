@@ -1,17 +1,23 @@
 """``mwnav bench ordering``: time, peak memory and cost gap of the waypoint-ordering methods.
 
-Instances are paper worlds (:meth:`GridWorld.random`, 10 x 10, 25-35 obstacles) with ``n``
-waypoints; costs are Euclidean, as in the paper. Each method is timed per call (median over
-instances and repeats), its peak memory traced once with :mod:`tracemalloc`, and its cost
-compared with the optimum of ``exact``. ``best_cost`` and ``probabilistic`` (gamma = 2) are
-O(n!), so they run only up to ``--max-factorial`` waypoints (a dash in the table past that).
+Exact rows (``--sizes``, default 8-20 waypoints) use paper worlds (:meth:`GridWorld.random`,
+10 x 10, 25-35 obstacles); heuristic rows (``--large``, default 30, 50, 100) use 30 x 30 worlds.
+Costs are Euclidean, as in the paper. Each method is timed per call (median over instances and
+repeats), its peak memory traced once with :mod:`tracemalloc`, and its cost compared with the
+optimum of ``exact`` (exact rows) or with the best tour any solver found (heuristic rows).
+``best_cost`` and ``probabilistic`` (gamma = 2) are O(n!), so they run only up to
+``--max-factorial`` waypoints (a dash in the table past that).
 
-When ``fast_tsp`` is installed its exact solver (C++ Held-Karp) runs on the same instances as a
-reference. It solves closed tours on integer distances, so the open path start -> ... -> goal is
-encoded with a dummy node at distance 0 from start and goal and 65535 from every other node, and
-distances are scaled by ``65534 / greedy cost`` and rounded (every distance and the optimal path
-then fit its uint16 limit, and any tour through a 65535 edge is worse). The true cost of its tour
-is checked against ours.
+References, when installed (the ``bench`` extra): fast-tsp's exact solver (C++ Held-Karp) on
+the exact rows, fast-tsp's ``find_tour`` with a one-second budget and elkai (LKH-3) on the
+heuristic rows. Both solve closed tours on integer distances (costs scaled by
+``65534 / greedy cost`` and rounded). The exact solver gets the fair encoding of the open path,
+n + 1 nodes: start and goal merged into one node whose row holds the costs from the start and
+whose column the costs into the goal, so a closed tour through it is exactly an open path
+start -> ... -> goal (asymmetric, which its Held-Karp takes). ``find_tour`` needs symmetric
+distances, so there the open path gets a dummy node at distance 0 from start and goal and 65535
+from the rest (n + 3 nodes); a local search hardly notices two more nodes. The true cost of
+every returned tour is what the gap columns compare.
 """
 
 from __future__ import annotations
@@ -30,10 +36,13 @@ from functools import partial
 import numpy as np
 
 from mwnav import ordering
+from mwnav.ordering.heuristic import _fast_tsp_matrix, _open_path
+from mwnav.ordering.problem import path_cost, problem
 from mwnav.world import GridWorld
 
-METHODS = ordering.METHODS
+EXACT_METHODS = ("greedy", "best_cost", "probabilistic", "exact")
 _SLOW = 1.0  # s: a call slower than this is not repeated
+_FAR = 65535
 
 
 @dataclass
@@ -44,12 +53,12 @@ class Row:
     times: dict[str, list[float]] = field(default_factory=dict)
     peaks: dict[str, float] = field(default_factory=dict)
     gaps: dict[str, list[float]] = field(default_factory=dict)
-    tsp_gap: list[float] = field(default_factory=list)
 
 
-def _instances(n: int, count: int, seed: int) -> list[tuple]:
+def _instances(n: int, count: int, seed: int, size: int = 10) -> list[tuple]:
     worlds = [
-        GridWorld.random(np.random.default_rng([seed, n, k]), n_waypoints=n) for k in range(count)
+        GridWorld.random(np.random.default_rng([seed, n, k]), size=size, n_waypoints=n)
+        for k in range(count)
     ]
     return [(w.start, list(w.waypoints), w.goal) for w in worlds]
 
@@ -78,45 +87,43 @@ def _gamma_two(method, start, waypoints, goal, seeds):
     return method(start, waypoints, goal, gamma=2.0, rng=next(seeds))
 
 
-def _fast_tsp_matrix(start, waypoints, goal) -> list[list[int]]:
-    """Integer distances for fast_tsp, the open path closed by a dummy node (see module doc)."""
-    nodes = [start, *waypoints, goal]
-    scale = 65534 / ordering.greedy(start, waypoints, goal).cost  # >= the optimal path
-    m = len(nodes)
-    dist = np.full((m + 1, m + 1), 65535, dtype=np.int64)
-    dist[:m, :m] = np.rint(ordering._cost_matrix(nodes, "euclidean") * scale)
-    dist[m, m] = dist[m, 0] = dist[0, m] = dist[m, m - 1] = dist[m - 1, m] = 0
+def _elkai(elkai, dist: list[list[float]]) -> list[int]:
+    return elkai.DistanceMatrix(dist).solve_tsp(runs=1)[:-1]
+
+
+def merged_matrix(matrix: np.ndarray, scale_to: float) -> list[list[int]]:
+    """The open path start -> waypoints -> goal as a closed tour over n + 1 integer nodes.
+
+    Node 0 is start and goal merged: ``D[0, j]`` = cost(start, waypoint j), ``D[j, 0]`` =
+    cost(waypoint j, goal); so a closed tour 0 -> a -> ... -> z -> 0 costs exactly the open path.
+    """
+    m = len(matrix)
+    d = np.zeros((m - 1, m - 1))
+    d[1:, 1:] = matrix[1:-1, 1:-1]
+    d[0, 1:], d[1:, 0] = matrix[0, 1:-1], matrix[1:-1, -1]
+    dist = np.rint(np.minimum(d * (_FAR - 1) / scale_to, _FAR - 1)).astype(np.int64)
+    np.fill_diagonal(dist, 0)
     return dist.tolist()
 
 
-def _fast_tsp_order(tour: list[int], start, waypoints, goal) -> list:
-    """The waypoints and goal in the order of fast_tsp's closed tour through the dummy."""
-    nodes, m = [start, *waypoints, goal], len(waypoints) + 2
-    k = tour.index(m)
-    path = tour[k + 1 :] + tour[:k]  # between the dummy's two neighbours
-    if path[0] != 0:
-        path.reverse()
-    if path[0] != 0 or path[-1] != m - 1:
-        raise RuntimeError(f"fast_tsp did not keep start and goal at the ends: {tour}")
-    return [nodes[i] for i in path[1:]]
+def merged_path(tour: list[int], m: int) -> list[int]:
+    """The node sequence 0 ... m - 1 of a closed tour over the merged encoding, read forwards."""
+    k = tour.index(0)
+    return [0, *tour[k + 1 :], *tour[:k], m - 1]
 
 
 def measure(n: int, *, instances: int, repeats: int, seed: int, max_factorial: int) -> Row:
-    """Time, trace and compare every method (and fast_tsp if present) on ``n`` waypoints."""
+    """Time, trace and compare the exact-row methods (and fast-tsp's exact solver if present)."""
     try:
         import fast_tsp
-    except ImportError:  # optional: the `bench` extra
+    except ImportError:  # the reference is optional
         fast_tsp = None
     row = Row(n)
-    cases = _instances(n, instances, seed)
-    runners: dict[str, Callable] = {
-        "greedy": ordering.greedy,
-        "exact": ordering.exact,
-    }
+    runners: dict[str, Callable] = {"greedy": ordering.greedy, "exact": ordering.exact}
     if n <= max_factorial:
         runners["best_cost"] = ordering.best_cost
         runners["probabilistic"] = ordering.probabilistic
-    for k, (start, waypoints, goal) in enumerate(cases):
+    for k, (start, waypoints, goal) in enumerate(_instances(n, instances, seed)):
         optimum = ordering.exact(start, waypoints, goal).cost
         for name, method in runners.items():
             if name == "probabilistic":  # a new seed per call: the gap is an average over draws
@@ -133,12 +140,47 @@ def measure(n: int, *, instances: int, repeats: int, seed: int, max_factorial: i
             if k == 0:
                 row.peaks[name] = _peak(call)
         if fast_tsp is not None:  # only its solver is timed, not our matrix preparation
-            dist = _fast_tsp_matrix(start, waypoints, goal)
+            nodes, matrix = problem(start, waypoints, goal, "euclidean")
+            dist = merged_matrix(matrix, ordering.greedy(start, waypoints, goal).cost)
             times, tours = _timed(partial(fast_tsp.solve_tsp_exact, dist), repeats)
             row.times.setdefault("fast_tsp", []).extend(times)
             for tour in tours:
-                theirs = ordering.tour_cost(start, _fast_tsp_order(tour, start, waypoints, goal))
-                row.tsp_gap.append(100 * (theirs - optimum) / optimum)
+                theirs = path_cost(matrix, merged_path(list(tour), len(nodes)))
+                row.gaps.setdefault("fast_tsp", []).append(100 * (theirs - optimum) / optimum)
+    return row
+
+
+def measure_large(n: int, *, instances: int, repeats: int, seed: int, size: int = 30) -> Row:
+    """Heuristic rows: greedy, heuristic, and fast-tsp's find_tour (1 s) and elkai if present."""
+    try:
+        import elkai
+    except ImportError:
+        elkai = None
+    import fast_tsp
+
+    row = Row(n)
+    for start, waypoints, goal in _instances(n, instances, seed, size):
+        nodes, matrix = problem(start, waypoints, goal, "euclidean")
+        m, costs = len(nodes), {}
+        for name in ("greedy", "heuristic"):
+            method = getattr(ordering, name)
+            times, results = _timed(partial(method, start, waypoints, goal), repeats)
+            row.times.setdefault(name, []).extend(times)
+            costs[name] = [r.cost for r in results]
+        scale_to = ordering.greedy(start, waypoints, goal).cost
+        dist = _fast_tsp_matrix(matrix, scale_to)
+        call = partial(fast_tsp.find_tour, dist, duration_seconds=1.0, max_threads=1)
+        times, tours = _timed(call, 1)
+        row.times.setdefault("find_tour 1 s", []).extend(times)
+        costs["find_tour 1 s"] = [path_cost(matrix, _open_path(list(t), m)) for t in tours]
+        if elkai is not None:
+            far = (np.asarray(dist, dtype=float) / (_FAR - 1) * scale_to).tolist()
+            times, tours = _timed(partial(_elkai, elkai, far), repeats)
+            row.times.setdefault("elkai", []).extend(times)
+            costs["elkai"] = [path_cost(matrix, _open_path(list(t), m)) for t in tours]
+        best = min(min(v) for v in costs.values())
+        for name, values in costs.items():
+            row.gaps.setdefault(name, []).extend(100 * (c - best) / best for c in values)
     return row
 
 
@@ -149,28 +191,30 @@ def _ms(values: list[float] | None) -> str:
     return f"{ms:.3g}" if ms < 1000 else f"{ms:,.0f}"
 
 
+def _line(cells: list[str]) -> str:
+    return "| " + " | ".join(cells) + " |"
+
+
 def table(rows: list[Row]) -> str:
-    """The measurements as two markdown tables (time; memory and cost gap)."""
+    """The exact rows as two markdown tables (time; memory and cost gap)."""
     tsp = any(r.times.get("fast_tsp") for r in rows)
-    head = "| n | greedy | best_cost | probabilistic γ=2 | exact |"
-    head += " fast-tsp exact | exact / fast-tsp |" if tsp else ""
-    lines = ["Median time per call (ms)", "", head, "|" + "---|" * (head.count("|") - 1)]
+    head = ["n", "greedy", "best_cost", "probabilistic γ=2", "exact"]
+    head += ["fast-tsp exact (n + 1 nodes)", "exact / fast-tsp"] if tsp else []
+    lines = ["Median time per call (ms)", "", _line(head), "|" + "---|" * len(head)]
     for r in rows:
-        cells = [str(r.n)] + [_ms(r.times.get(m)) for m in METHODS]
+        cells = [str(r.n)] + [_ms(r.times.get(m)) for m in EXACT_METHODS]
         if tsp:
             ours, theirs = r.times.get("exact"), r.times.get("fast_tsp")
             ratio = statistics.median(ours) / statistics.median(theirs) if theirs else None
-            cells += [_ms(theirs), "—" if ratio is None else f"{ratio:.2g}"]
-        lines.append("| " + " | ".join(cells) + " |")
-    head = (
-        "| n | peak MB greedy | best_cost | probabilistic | exact | greedy gap % | "
-        "probabilistic gap % | probabilistic optimal % |"
-    )
-    head += " fast-tsp max gap % |" if tsp else ""
-    lines += ["", "Peak traced memory (MB) and mean cost above the optimum", "", head]
-    lines.append("|" + "---|" * (head.count("|") - 1))
+            cells += [_ms(theirs), "—" if ratio is None else f"{ratio:.2f}"]
+        lines.append(_line(cells))
+    head = ["n", "peak MB greedy", "best_cost", "probabilistic", "exact", "greedy gap %"]
+    head += ["probabilistic gap %", "probabilistic optimal %"]
+    head += ["fast-tsp max gap %"] if tsp else []
+    lines += ["", "Peak traced memory (MB) and mean cost above the optimum", "", _line(head)]
+    lines.append("|" + "---|" * len(head))
     for r in rows:
-        peaks = [f"{r.peaks[m]:.3g}" if m in r.peaks else "—" for m in METHODS]
+        peaks = [f"{r.peaks[m]:.3g}" if m in r.peaks else "—" for m in EXACT_METHODS]
         gaps = [
             f"{statistics.mean(r.gaps[m]):.2f}" if m in r.gaps else "—"
             for m in ("greedy", "probabilistic")
@@ -179,8 +223,22 @@ def table(rows: list[Row]) -> str:
         hit = f"{100 * np.mean(np.asarray(hits) < 1e-9):.0f}" if hits else "—"
         cells = [str(r.n), *peaks, *gaps, hit]
         if tsp:
-            cells.append(f"{max(r.tsp_gap):.2g}" if r.tsp_gap else "—")
-        lines.append("| " + " | ".join(cells) + " |")
+            cells.append(f"{max(r.gaps['fast_tsp']):.2g}" if r.gaps.get("fast_tsp") else "—")
+        lines.append(_line(cells))
+    return "\n".join(lines)
+
+
+def large_table(rows: list[Row]) -> str:
+    """The heuristic rows: median ms and max gap % above the best known tour, per solver."""
+    names = [m for m in ("greedy", "heuristic", "find_tour 1 s", "elkai") if rows[0].times.get(m)]
+    head = ["n"] + [f"{m} {col}" for m in names for col in ("ms", "max gap %")]
+    lines = ["Many waypoints: median ms per call and max cost gap vs the best known tour (%)", ""]
+    lines += [_line(head), "|" + "---|" * len(head)]
+    for r in rows:
+        cells = [str(r.n)]
+        for m in names:
+            cells += [_ms(r.times.get(m)), f"{max(r.gaps[m]):.2f}"]
+        lines.append(_line(cells))
     return "\n".join(lines)
 
 
@@ -190,43 +248,46 @@ def main(argv: list[str] | None = None) -> int:
         prog="mwnav bench ordering", description=__doc__.split("\n")[0]
     )
     parser.add_argument(
-        "--sizes",
-        type=int,
-        nargs="+",
-        default=[8, 10, 11, 12, 14, 16, 20],
-        help="waypoint counts (default: 8 10 11 12 14 16 20)",
-    )
+        "--sizes", type=int, nargs="*", default=[8, 10, 11, 12, 14, 16, 18, 20],
+        help="waypoint counts of the exact rows (default: 8 10 11 12 14 16 18 20)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--large", type=int, nargs="*", default=[30, 50, 100],
+        help="waypoint counts of the heuristic rows, on 30 x 30 worlds (default: 30 50 100)",
+    )  # fmt: skip
     parser.add_argument("--repeats", type=int, default=3, help="calls per instance (default 3)")
     parser.add_argument("--instances", type=int, default=3, help="worlds per size (default 3)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the worlds (default 0)")
     parser.add_argument(
-        "--max-factorial",
-        type=int,
-        default=11,
+        "--max-factorial", type=int, default=11,
         help="largest n for best_cost and probabilistic (default 11)",
-    )
+    )  # fmt: skip
     args = parser.parse_args(argv)
-    if args.repeats < 1 or args.instances < 1 or min(args.sizes) < 1 or max(args.sizes) > 22:
-        parser.error("repeats and instances must be >= 1 and sizes between 1 and 22")
+    if args.repeats < 1 or args.instances < 1:
+        parser.error("--repeats and --instances must be >= 1")
+    if any(not 1 <= n <= ordering.MAX_EXACT for n in args.sizes):
+        parser.error(f"--sizes must lie between 1 and {ordering.MAX_EXACT}")
+    if any(not 3 <= n <= 400 for n in args.large):
+        parser.error("--large must lie between 3 and 400 (a 30 x 30 world's free cells)")
     t0 = time.perf_counter()
-    rows = []
+    rows, large = [], []
+    common = {"instances": args.instances, "repeats": args.repeats, "seed": args.seed}
     for n in args.sizes:
-        rows.append(
-            measure(
-                n,
-                instances=args.instances,
-                repeats=args.repeats,
-                seed=args.seed,
-                max_factorial=args.max_factorial,
-            )
-        )
+        rows.append(measure(n, max_factorial=args.max_factorial, **common))
+        print(f"n={n} done ({time.perf_counter() - t0:.0f} s)", flush=True)
+    for n in args.large:
+        large.append(measure_large(n, **common))
         print(f"n={n} done ({time.perf_counter() - t0:.0f} s)", flush=True)
     print()
-    print(table(rows))
+    if rows:
+        print(table(rows) + "\n")
+    if large:
+        print(large_table(large) + "\n")
     print(
-        f"\n{args.instances} paper worlds per n (seed {args.seed}), {args.repeats} calls each "
-        f"(once if a call takes > {_SLOW:g} s); Euclidean costs; {platform.machine()}, "
-        f"{os.cpu_count()} cores, numpy {np.__version__}; total {time.perf_counter() - t0:.0f} s."
+        f"{args.instances} worlds per n (seed {args.seed}), {args.repeats} calls each "
+        f"(once if a call takes > {_SLOW:g} s; find_tour once, 1 s); Euclidean costs; "
+        f"{platform.machine()}, {os.cpu_count()} cores, numpy {np.__version__}; "
+        f"load average {os.getloadavg()[0]:.1f} at the end; total {time.perf_counter() - t0:.0f} s."
         f" best_cost and probabilistic only up to n = {args.max_factorial} (O(n!))."
     )
     return 0

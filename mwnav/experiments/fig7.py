@@ -7,7 +7,8 @@ probabilistic method examines are drawn exactly as it draws them, and those whos
 optimum (exact's) within 1e-9 are counted. The paper averages over 40 iterations; here an
 iteration is a (world, repeat) pair, ``--worlds 10 --repeats 4`` by default.
 
-:func:`count_optimal` draws its sample with :func:`mwnav.permutations.sample_orders`, the sampler
+:func:`count_optimal` draws its sample with
+:func:`mwnav.ordering.permutations.sample_orders`, the sampler
 :func:`mwnav.ordering.probabilistic` examines, so that the counted sample is the examined sample;
 the tests check that its best order has probabilistic's cost.
 """
@@ -35,7 +36,7 @@ from mwnav.experiments.costs import cost_matrix, ordering_cost
 from mwnav.experiments.report import cost_note, markdown_report, plot_against_gamma
 from mwnav.experiments.runner import Task
 from mwnav.experiments.table2 import TOL, world
-from mwnav.permutations import sample_orders
+from mwnav.ordering.permutations import sample_orders
 from mwnav.world import GridWorld
 
 __all__ = ["main", "build_parser", "count_optimal", "make_tasks", "run_task", "aggregate"]

@@ -79,7 +79,7 @@ def sample_ranks(
 
     Examples
     --------
-    >>> from mwnav.permutations import sample_ranks
+    >>> from mwnav.ordering.permutations import sample_ranks
     >>> ranks = np.concatenate(list(sample_ranks(24, 6, rng=0)))
     >>> len(ranks), len(set(ranks.tolist())), bool(ranks.max() < 24)
     (6, 6, True)
@@ -149,7 +149,7 @@ def unrank(ranks: np.ndarray, n: int) -> np.ndarray:
 
     Examples
     --------
-    >>> mwnav.permutations.unrank(np.arange(6), 3)
+    >>> mwnav.ordering.permutations.unrank(np.arange(6), 3)
     array([[0, 1, 2],
            [0, 2, 1],
            [1, 0, 2],
@@ -173,7 +173,7 @@ def sample_size(n: int, gamma: float) -> int:
 
     Examples
     --------
-    >>> from mwnav.permutations import sample_size
+    >>> from mwnav.ordering.permutations import sample_size
     >>> sample_size(4, 4), sample_size(5, 7.5), sample_size(4, 1000), sample_size(3, 1)
     (6, 16, 1, 6)
     """
@@ -207,7 +207,7 @@ def sample_orders(
 
     Examples
     --------
-    >>> from mwnav.permutations import sample_orders, unrank
+    >>> from mwnav.ordering.permutations import sample_orders, unrank
     >>> blocks = list(sample_orders(4, gamma=4, rng=1))
     >>> ranks, orders = blocks[0]
     >>> len(blocks), orders.shape, bool((unrank(ranks, 4) == orders).all())

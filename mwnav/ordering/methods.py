@@ -1,0 +1,120 @@
+"""``order_waypoints``: one entry point for every ordering method, with its argument checks.
+
+``auto`` is the exact solver while it is fast and the heuristic beyond: up to
+:data:`AUTO_EXACT_MAX` waypoints Held-Karp takes at most a few tens of milliseconds (measured by
+``mwnav bench ordering``: about 10 ms at 16 and 40 ms at 18 waypoints on a 2-core machine), past
+that its 2^n table grows fourfold every two waypoints while the heuristic, within a fraction of a
+percent of the best known tours, stays below 50 ms up to 100 waypoints.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from mwnav.interfaces import Cell
+from mwnav.ordering.best_cost import best_cost
+from mwnav.ordering.exact import exact
+from mwnav.ordering.greedy import greedy
+from mwnav.ordering.heuristic import heuristic
+from mwnav.ordering.probabilistic import probabilistic
+from mwnav.ordering.problem import Cost, OrderResult, cells, check_cost, check_gamma
+
+__all__ = ["AUTO_EXACT_MAX", "METHODS", "order", "order_waypoints"]
+
+METHODS = ("greedy", "best_cost", "probabilistic", "exact", "heuristic", "auto")
+AUTO_EXACT_MAX = 16  # auto: exact up to this many waypoints (see the module docstring)
+
+
+def check_method(method: object) -> str:
+    """``method`` if it is one of :data:`METHODS`, else a ValueError listing them."""
+    if not isinstance(method, str) or method not in METHODS:
+        known = ", ".join(repr(m) for m in METHODS)
+        raise ValueError(f"unknown method {method!r}: choose one of {known}")
+    return method
+
+
+def order(
+    start: Cell,
+    waypoints: Iterable[Cell],
+    goal: Cell,
+    *,
+    method: str = "exact",
+    cost: Cost = "euclidean",
+    gamma: float = 2.0,
+    rng: np.random.Generator | int | None = None,
+) -> OrderResult:
+    """Like :func:`order_waypoints`, but the whole :class:`OrderResult` (order, cost, work).
+
+    Examples
+    --------
+    >>> mwnav.ordering.order((0, 0), [(2, 2), (1, 1)], (3, 3), method="auto").cost
+    4.242640687119286
+    """
+    check_method(method)
+    check_gamma(gamma)
+    check_cost(cost)
+    waypoints = cells(waypoints)
+    if method == "auto":
+        method = "exact" if len(waypoints) <= AUTO_EXACT_MAX else "heuristic"
+    if method == "greedy":
+        return greedy(start, waypoints, goal, cost=cost)
+    if method == "best_cost":
+        return best_cost(start, waypoints, goal, cost=cost)
+    if method == "probabilistic":
+        return probabilistic(start, waypoints, goal, cost=cost, gamma=gamma, rng=rng)
+    if method == "heuristic":
+        return heuristic(start, waypoints, goal, cost=cost, rng=rng)
+    return exact(start, waypoints, goal, cost=cost)
+
+
+def order_waypoints(
+    start: Cell,
+    waypoints: Iterable[Cell],
+    goal: Cell,
+    *,
+    method: str = "exact",
+    cost: Cost = "euclidean",
+    gamma: float = 2.0,
+    rng: np.random.Generator | int | None = None,
+) -> list[Cell]:
+    """The intermediate waypoints in visiting order, then the goal (the start excluded).
+
+    Parameters
+    ----------
+    start, goal : Cell
+        Fixed first and last cells: pairs of ints (floats, bools and NaN are refused).
+    waypoints : iterable of Cell
+        Intermediate waypoints, in any order; ties go to the order first in this sequence.
+    method : {"exact", "best_cost", "probabilistic", "greedy", "heuristic", "auto"}
+        ``exact`` (Held-Karp, up to 22 waypoints), ``best_cost`` (all n!, the paper's BCP),
+        ``probabilistic`` (Algorithm 1), ``greedy`` (eq. 1), ``heuristic`` (local search, any
+        n), ``auto`` (exact up to :data:`AUTO_EXACT_MAX` waypoints, else heuristic).
+    cost : "euclidean", "manhattan" or callable ``cost(a, b) -> float``
+        The cost of one leg; a callable returns inf for no path (never nan).
+    gamma : float
+        Search-space divisor of ``probabilistic`` (finite, >= 1; checked for every method).
+    rng : numpy Generator, int seed or None
+        Randomness of ``probabilistic`` and of the heuristic's restarts (None: a fixed seed).
+
+    Raises
+    ------
+    TypeError
+        A cell that is not a pair of ints, or a gamma that is not a number.
+    ValueError
+        An unknown method or cost, gamma < 1 or infinite, a nan cost, too many waypoints for
+        the method.
+
+    Examples
+    --------
+    >>> mwnav.order_waypoints((0, 0), [(2, 2), (1, 1)], (3, 3))
+    [(1, 1), (2, 2), (3, 3)]
+    >>> mwnav.order_waypoints((0, 0), [], (3, 3), method="greedy")
+    [(3, 3)]
+    >>> mwnav.order_waypoints((0, 0), [(1, 1)], (3, 3), method="fastest")
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown method 'fastest': choose one of 'greedy', 'best_cost', ...
+    """
+    return order(start, waypoints, goal, method=method, cost=cost, gamma=gamma, rng=rng).order
