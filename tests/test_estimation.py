@@ -61,17 +61,27 @@ def arc(pose: np.ndarray, v: float, w: float, dt: float) -> np.ndarray:
 
 
 def drive(
-    n: int, *, seed: int, noise: str, config: EstimatorConfig, pose0=(1.0, 2.0, 0.3)
+    n: int,
+    *,
+    seed: int,
+    noise: str,
+    config: EstimatorConfig,
+    pose0=(1.0, 2.0, 0.3),
+    blocked: range = range(0),
 ) -> Drive:
-    """Drive ``n`` ticks; odometry and slip noise drawn from ``config``'s own model when noisy."""
+    """Drive ``n`` ticks; odometry and slip noise drawn from ``config``'s own model when noisy.
+
+    On the ticks in ``blocked`` the robot is stuck against a wall: the wheels (and so the
+    odometry) turn as commanded, the robot does not move.
+    """
     rng = np.random.default_rng(seed)
     gps_std, gps_drop, imu_std, imu_drop = NOISE[noise]
     noisy = noise != "none"
     v_cmd, w_cmd = commands(n)
     truth = [np.asarray(pose0, dtype=float)]
     gps, imu, odometry = [], [], []
-    for v, w in zip(v_cmd, w_cmd, strict=True):
-        pose = arc(truth[-1], v, w, DT)
+    for k, (v, w) in enumerate(zip(v_cmd, w_cmd, strict=True)):
+        pose = truth[-1].copy() if k in blocked else arc(truth[-1], v, w, DT)
         if noisy:
             # The wheels measure (v, w) with the filter's assumed noise; slip moves the robot
             # by the filter's assumed random walk. A consistent filter then has NEES ~ 3.
@@ -245,34 +255,65 @@ def test_gps_outage_grows_uncertainty_and_recovers():
         stds.append(est.position_std)
         errors.append(np.hypot(*(est.pose[:2] - d.truth[k + 1][:2])))
     assert stds[499] > 4 * stds[199]
-    assert np.all(np.diff(stds[200:500]) > 0)  # only predictions: the uncertainty only grows
+    assert np.all(np.diff(stds[200:500]) > 0)  # the IMU pins the yaw, not the position
     assert max(errors[520:]) < 3 * 0.05  # back to GPS accuracy within 2 s
     assert est.counts["gps"].forced == 0  # the grown covariance made the return acceptable
 
 
-@pytest.mark.parametrize("max_rejections, recovers", [(10, True), (10**6, False)])
-def test_drifted_filter_is_not_stuck_rejecting(max_rejections, recovers):
+@pytest.mark.parametrize(
+    "max_rejections, contact_slip_std, back_by",
+    [(10, 0.15, 480), (10, 0.0, 480), (10**6, 0.15, 650), (10**6, 0.0, None)],
+)
+def test_drifted_filter_is_not_stuck_rejecting(max_rejections, contact_slip_std, back_by):
     # During a GPS outage the wheels over-read the speed by 40 %, far beyond the odometry
     # model: the filter drifts ~2 m while believing itself within ~0.3 m, so it gates the
-    # returning GPS. Only the forced acceptance after max_rejections brings it back.
-    config = EstimatorConfig(max_rejections=max_rejections)
-    d = drive(600, seed=4, noise="realistic", config=config)
+    # returning GPS at tick 450. The forced acceptance after max_rejections brings it back in
+    # about a second; the slip watch alone (gated readings raise the process noise until they
+    # fit) in about 15 s; without both it stays lost.
+    config = EstimatorConfig(max_rejections=max_rejections, contact_slip_std=contact_slip_std)
+    d = drive(700, seed=4, noise="realistic", config=config)
     for k in range(150, 450):
         d.gps[k] = None
         d.odometry[k] = (1.4 * d.odometry[k][0], d.odometry[k][1])
     est = PoseEstimator(d.truth[0], config)
-    errors = []
-    for k in range(600):
+    errors, slipping = [], []
+    for k in range(700):
         est.step(d.gps[k], d.imu[k], d.odometry[k], DT)
         errors.append(np.hypot(*(est.pose[:2] - d.truth[k + 1][:2])))
+        slipping.append(est.slipping)
     assert errors[449] > 1.0  # it did drift
-    assert est.counts["gps"].gated >= min(max_rejections, 100)
-    if recovers:
-        assert est.counts["gps"].forced >= 1
-        assert max(errors[480:]) < 3 * 0.05
+    assert est.counts["gps"].gated >= min(max_rejections, 10)
+    assert est.counts["gps"].forced == (1 if max_rejections == 10 else 0)
+    assert any(slipping[450:]) == (contact_slip_std > 0)
+    if back_by is None:
+        assert min(errors[450:]) > 0.5
     else:
-        assert est.counts["gps"].forced == 0
-        assert min(errors[480:]) > 0.5
+        assert max(errors[back_by:]) < 3 * 0.05
+        assert not est.slipping
+
+
+@pytest.mark.parametrize("noise", ["realistic", "harsh"])
+def test_slip_watch_follows_a_robot_stuck_against_a_wall(noise):
+    # 4 s stuck while the wheels keep reporting 0.3-0.45 m/s: the odometry claims ~1.5 m.
+    worst = {}
+    for contact_slip_std in (0.15, 0.0):
+        gps_std, _, imu_std, _ = NOISE[noise]
+        config = EstimatorConfig.from_noise(
+            gps_std=gps_std, imu_std=imu_std, contact_slip_std=contact_slip_std
+        )
+        d = drive(500, seed=6, noise=noise, config=config, blocked=range(200, 240))
+        est = PoseEstimator(d.truth[0], config)
+        errors, slipping = [], []
+        for k in range(500):
+            est.step(d.gps[k], d.imu[k], d.odometry[k], DT)
+            errors.append(np.hypot(*(est.pose[:2] - d.truth[k + 1][:2])))
+            slipping.append(est.slipping)
+        worst[contact_slip_std] = max(errors[200:300])
+        assert any(slipping[200:240]) == (contact_slip_std > 0)
+        assert np.mean(slipping[300:]) < 0.05  # false alarms while driving freely are rare
+        assert max(errors[300:]) < 3 * gps_std  # either way it is back once the robot moves
+    assert worst[0.15] < 0.6 * worst[0.0], worst
+    assert worst[0.15] < 6 * NOISE[noise][0], worst
 
 
 def test_yaw_wraps_around_pi():
@@ -329,6 +370,10 @@ def test_from_noise():
     assert EstimatorConfig.from_noise(gps_std=0, imu_std=0).gps_std > 0
     with pytest.raises(ValueError, match="gps_std"):
         EstimatorConfig.from_noise(gps_std=-0.1, imu_std=0.0)
+    with pytest.raises(ValueError, match="odometry_std_rel"):
+        EstimatorConfig.from_noise(gps_std=0.1, imu_std=0.0, odometry_std_rel=math.nan)
+    odo = EstimatorConfig.from_noise(gps_std=0.1, imu_std=0.0, odometry_std_rel=0.0)
+    assert (odo.v_std_rel, odo.w_std_rel, odo.v_std_min) == (0.0, 0.0, EstimatorConfig.v_std_min)
     assert EstimatorConfig(gate_probability=0.99).gps_gate == pytest.approx(9.21, abs=0.01)
 
 

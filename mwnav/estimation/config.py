@@ -48,6 +48,11 @@ class EstimatorConfig:
         contact); after 1 s it adds this much position std.
     yaw_slip_std : float
         Random walk (rad per sqrt(s)) on yaw for the same reason.
+    contact_slip_std : float
+        The x, y random walk (m per sqrt(s)) used instead of ``slip_std`` while the GPS says the
+        wheels are wrong (two consecutive readings beyond the 95 % ellipse, until one falls
+        inside the 50 % one): a robot pushing against a wall turns its wheels without moving.
+        About the top speed times sqrt(dt) admits a robot that stops dead; 0 turns it off.
     init_x_std, init_y_std, init_yaw_std : float
         Standard deviations (m, m, rad) of the initial pose; > 0.
     gate_probability : float
@@ -79,6 +84,7 @@ class EstimatorConfig:
     w_std_min: float = 0.02
     slip_std: float = 0.02
     yaw_slip_std: float = 0.01
+    contact_slip_std: float = 0.15
     init_x_std: float = 0.1
     init_y_std: float = 0.1
     init_yaw_std: float = 0.1
@@ -111,7 +117,14 @@ class EstimatorConfig:
                 )
 
     @classmethod
-    def from_noise(cls, *, gps_std: float, imu_std: float, **overrides: float) -> EstimatorConfig:
+    def from_noise(
+        cls,
+        *,
+        gps_std: float,
+        imu_std: float,
+        odometry_std_rel: float | None = None,
+        **overrides: float,
+    ) -> EstimatorConfig:
         """A configuration for sensors of these noise levels; 0 is floored at 1 mm and 1e-4 rad.
 
         Parameters
@@ -120,15 +133,23 @@ class EstimatorConfig:
             GPS noise std (m) the simulator uses.
         imu_std : float
             IMU yaw noise std (rad) the simulator uses.
+        odometry_std_rel : float, optional
+            Relative noise of the wheel odometry (on both ``v`` and ``w``); sets ``v_std_rel`` and
+            ``w_std_rel``. The floors ``v_std_min``, ``w_std_min`` stay. None keeps the defaults.
         **overrides
             Any other field of :class:`EstimatorConfig`.
 
         Examples
         --------
-        >>> EstimatorConfig.from_noise(gps_std=0.1, imu_std=0.02, max_rejections=5).gps_std
-        0.1
+        >>> cfg = EstimatorConfig.from_noise(gps_std=0.1, imu_std=0.02, odometry_std_rel=0.02)
+        >>> cfg.gps_std, cfg.v_std_rel, cfg.w_std_rel
+        (0.1, 0.02, 0.02)
         """
-        for name, value in (("gps_std", gps_std), ("imu_std", imu_std)):
+        given = [("gps_std", gps_std), ("imu_std", imu_std)]
+        if odometry_std_rel is not None:
+            given.append(("odometry_std_rel", odometry_std_rel))
+            overrides = {"v_std_rel": odometry_std_rel, "w_std_rel": odometry_std_rel, **overrides}
+        for name, value in given:
             if not (_number(value) and 0 <= value < math.inf):
                 raise ValueError(f"from_noise: {name} must be a finite number >= 0, got {value!r}")
         return cls(

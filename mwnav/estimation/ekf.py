@@ -6,6 +6,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.stats import chi2
 
 from mwnav.estimation.config import EstimatorConfig, SensorCounts, Status, _number, _reading
 from mwnav.yaw import wrap_to_pi
@@ -63,6 +64,11 @@ class PoseEstimator:
         }
         self._rejections = {"gps": 0, "imu": 0}  # consecutive, reset by any accepted reading
         self._status: dict[str, Status | None] = {"gps": None, "imu": None, "odometry": None}
+        # Slip watch (see EstimatorConfig.contact_slip_std): GPS distances beyond the 95 % ellipse
+        # twice running switch to the contact random walk, one inside the 50 % ellipse ends it.
+        self._slip_enter, self._slip_exit = float(chi2.ppf(0.95, 2)), float(chi2.ppf(0.5, 2))
+        self._suspicious = 0
+        self._slipping = False
         self._last_odometry = (0.0, 0.0)
 
     # -- the belief -------------------------------------------------------------------------
@@ -101,6 +107,11 @@ class PoseEstimator:
     def imu_status(self) -> Status | None:
         """What happened to the last IMU reading (None before the first)."""
         return self._status["imu"]
+
+    @property
+    def slipping(self) -> bool:
+        """Whether the GPS currently says the wheels are wrong (contact random walk in use)."""
+        return self._slipping
 
     def __repr__(self) -> str:
         x, y, yaw = self._x
@@ -155,7 +166,8 @@ class PoseEstimator:
         f = np.array([[1.0, 0.0, -v * dt * s], [0.0, 1.0, v * dt * c], [0.0, 0.0, 1.0]])
         g = np.array([[dt * c, -0.5 * v * dt * dt * s], [dt * s, 0.5 * v * dt * dt * c], [0.0, dt]])
         q = g @ np.diag([sv * sv, sw * sw]) @ g.T
-        q += dt * np.diag([cfg.slip_std**2, cfg.slip_std**2, cfg.yaw_slip_std**2])
+        slip = max(cfg.slip_std, cfg.contact_slip_std) if self._slipping else cfg.slip_std
+        q += dt * np.diag([slip**2, slip**2, cfg.yaw_slip_std**2])
         self._P = _symmetric(f @ self._P @ f.T + q)
 
     # -- updates ----------------------------------------------------------------------------
@@ -200,6 +212,8 @@ class PoseEstimator:
         p = self._P
         s = h @ p @ h.T + r
         d2 = float(innovation @ np.linalg.solve(s, innovation))
+        if sensor == "gps" and self.config.contact_slip_std > 0:
+            self._watch_slip(d2)
         status: Status = "accepted"
         if d2 > self._gates[sensor]:
             if self._rejections[sensor] < self.config.max_rejections:
@@ -218,6 +232,15 @@ class PoseEstimator:
         a = np.eye(3) - k @ h
         self._P = _symmetric(a @ p @ a.T + k @ r @ k.T)  # Joseph form: PSD whatever the gain
         return status
+
+    def _watch_slip(self, d2: float) -> None:
+        # One far reading is an outlier; several in a row mean the odometry is moving the
+        # estimate where the robot is not going (wheels turning against a wall).
+        self._suspicious = self._suspicious + 1 if d2 > self._slip_enter else 0
+        if self._suspicious >= 2:
+            self._slipping = True
+        elif d2 < self._slip_exit:
+            self._slipping = False
 
     def _record(self, sensor: str, status: Status) -> bool:
         counts = self._counts[sensor]
