@@ -123,6 +123,13 @@ def test_stage_copies_the_sites_sources_in_the_repository_layout(tmp_path):
         book.stage(tmp_path / "empty", tmp_path / "src2")
 
 
+def test_remote_images_become_their_alt_text_and_links_stay():
+    badge = "[![Binder](https://mybinder.org/badge_logo.svg)](https://mybinder.org/v2/gh/x)"
+    assert book.offline_markdown(badge) == "[Binder](https://mybinder.org/v2/gh/x)"
+    local = "![A mission](docs/mission.png) and ![](//cdn.example/x.png)"
+    assert book.offline_markdown(local) == "![A mission](docs/mission.png) and image"
+
+
 def test_kernel_env_has_inline_figures_and_the_test_switch_as_asked(monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.setenv("MWNAV_TEST_MODE", "1")
@@ -162,7 +169,13 @@ def _chromium() -> str:
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory) -> Path:
-    """The site built in test mode; the build's time table is printed (pytest -s shows it)."""
+    """The site built in test mode; the build's time table is printed (pytest -s shows it).
+
+    ``MWNAV_BOOK_SITE=build/book`` checks an already built site instead (e.g. after ``make book``).
+    """
+    prebuilt = os.environ.get("MWNAV_BOOK_SITE")
+    if prebuilt:
+        return Path(prebuilt).resolve()
     out = tmp_path_factory.mktemp("book") / "book"
     cmd = [sys.executable, str(BUILD_SCRIPT), "--out", str(out), "--test-mode"]
     run = subprocess.run(cmd, capture_output=True, text=True, timeout=1500, cwd=ROOT)
@@ -226,6 +239,7 @@ def _expected_pages(site: Path) -> list[Path]:
 
 @pytest.mark.browser
 def test_every_lesson_and_tutorial_is_reachable_from_the_index_and_renders(site, visit):
+    assert (site / ".nojekyll").is_file()  # GitHub Pages serves _static/ and _images/ then
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     index = visit.open(site / "index.html")
     index.screenshot(path=str(ARTIFACTS / "index.png"), full_page=True)

@@ -4,7 +4,7 @@ Four steps, each one plain:
 
 1. stage: copy README.md (and the picture it shows), the notebooks, the tutorials, the results
    summary and this folder's index page into ``<out>-src/``, in the repository's layout, so the
-   relative links between them keep working;
+   relative links between them keep working (remote images, i.e. the Binder badge, become text);
 2. execute every notebook with nbclient (a fresh kernel each, in the notebooks' folder), the full
    lessons by default or with ``MWNAV_TEST_MODE=1`` (``--test-mode``: the short loops of the tests);
 3. freeze each widget panel into static HTML (:func:`mwnav.viz.book.freeze_widgets`), since the
@@ -18,7 +18,9 @@ printed at the end gives each notebook's execution time.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
+import re
 import shutil
 import sys
 import time
@@ -80,6 +82,18 @@ class NotebookRun:
     errors: int
 
 
+# A markdown image whose source is on the web, e.g. README's Binder badge.
+_REMOTE_IMAGE = re.compile(r"!\[([^\]]*)\]\((?:https?:)?//[^)\s]+\)")
+
+
+def offline_markdown(text: str) -> str:
+    """Markdown with every remote image replaced by its alt text (a link around it stays).
+
+    The site must open with no network request, and a badge is not worth one.
+    """
+    return _REMOTE_IMAGE.sub(lambda m: m.group(1) or "image", text)
+
+
 def stage(repo: Path, src: Path) -> list[Path]:
     """Copy the site's sources into ``src`` (emptied first); returns the staged notebooks."""
     if src.exists():
@@ -92,7 +106,10 @@ def stage(repo: Path, src: Path) -> list[Path]:
         for path in matches:
             target = src / path.relative_to(repo)
             target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(path, target)
+            if path.suffix == ".md":
+                target.write_text(offline_markdown(path.read_text(encoding="utf-8")), "utf-8")
+            else:
+                shutil.copy2(path, target)
     shutil.copy2(HERE / "index.md", src / "index.md")
     return sorted((src / "notebooks").glob("*.ipynb"))
 
@@ -111,13 +128,24 @@ def kernel_env(*, test_mode: bool, repo: Path = REPO) -> dict[str, str]:
     return env
 
 
+def _widget_freezer():
+    """:func:`mwnav.viz.book.freeze_widgets`, loaded from its file.
+
+    That module needs only the standard library; loading it by path keeps the site's build from
+    importing the whole package (the notebooks' kernels do that, from the tree being built).
+    """
+    path = REPO / "mwnav" / "viz" / "book.py"
+    spec = importlib.util.spec_from_file_location("_mwnav_viz_book", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.freeze_widgets
+
+
 def execute(path: Path, config: ExecutionConfig, repo: Path = REPO) -> NotebookRun:
     """Execute one staged notebook in place and freeze its widgets; returns what it took."""
     import nbformat
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError, CellTimeoutError
-
-    from mwnav.viz.book import freeze_widgets
 
     print(f"executing {path.name} ...", file=sys.stderr, flush=True)
     nb = nbformat.read(path, as_version=4)
@@ -137,7 +165,7 @@ def execute(path: Path, config: ExecutionConfig, repo: Path = REPO) -> NotebookR
             f"notebook {path.name} failed while building the site:\n{err}"
         ) from err
     seconds = time.perf_counter() - start
-    panels = freeze_widgets(nb)
+    panels = _widget_freezer()(nb)
     nbformat.write(nb, path)
     code = [cell for cell in nb.cells if cell.cell_type == "code"]
     errors = sum(any(o.get("output_type") == "error" for o in c.get("outputs", [])) for c in code)

@@ -16,7 +16,8 @@ project = "mwnav"
 author = "mwnav developers"
 copyright = "mwnav developers, MIT licence"  # noqa: A001 - Sphinx's name for it
 
-extensions = ["myst_nb"]
+# githubpages writes .nojekyll: GitHub Pages would otherwise hide the _static/ and _images/ folders.
+extensions = ["myst_nb", "sphinx.ext.githubpages"]
 root_doc = "index"
 exclude_patterns = ["_build", "**.ipynb_checkpoints"]
 

@@ -131,6 +131,9 @@ def widget_html(model_id: str, models: Mapping[str, Mapping[str, Any]], *, _seen
         return f"<div>{html.escape(str(state.get('value', '')))}</div>"
     if name == "OutputModel":
         return _output(state)
+    if name == "ButtonModel":
+        label = html.escape(str(state.get("description", "")))
+        return f"<button class='mwnav-control' disabled>{label}</button>"
     if name.endswith("Model") and ("description" in state or "value" in state or "index" in state):
         return _control(state)
     return ""
