@@ -20,6 +20,10 @@ sees every correct reading as a glitch, so after ``max_rejections`` consecutive 
 next reading is accepted and ``P`` inflated by the innovation's outer product: the filter admits
 it was wrong by about that much and snaps to the sensor.
 
+*Slip.* Wheels turning against a wall report motion the robot does not make. When two GPS
+readings in a row fall outside their 95 % ellipse, the filter stops trusting the wheels as much
+(a larger position random walk, ``contact_slip_std``) until a reading fits well again.
+
 *Dropouts* (``None``, NaN or inf) are skipped updates: no information, so the prediction stands
 and ``P`` keeps growing until a reading arrives. This is how ROS's robot_localization handles them.
 
