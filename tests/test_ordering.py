@@ -328,11 +328,12 @@ def test_benchmark_runs_and_prints_its_tables(capsys):
     assert set(row.times) >= set(bench.EXACT_METHODS) and all(t > 0 for t in row.times["exact"])
     assert max(row.gaps["exact"]) < 1e-9 and min(row.gaps["greedy"]) >= 0
     assert all(abs(g) < 1e-9 for g in row.gaps.get("fast_tsp", []))  # fast-tsp agrees
-    args = ["--sizes", "3", "9", "--large", "14", "--repeats", "1", "--instances", "1"]
+    args = ["--sizes", "3", "9", "--large", "14", "--replans", "6"]
+    args += ["--repeats", "1", "--instances", "1"]
     assert bench.main([*args, "--max-factorial", "3"]) == 0
     out = capsys.readouterr().out
     assert "| 3 |" in out and "| 9 |" in out and "—" in out  # best_cost skipped at 9
-    assert "| 14 |" in out and "heuristic max gap %" in out
+    assert "| 14 |" in out and "heuristic max gap %" in out and "| 6 | 20 |" in out
 
 
 @given(instances(max_waypoints=7))

@@ -29,6 +29,7 @@ import platform
 import statistics
 import time
 import tracemalloc
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
@@ -142,7 +143,9 @@ def measure(n: int, *, instances: int, repeats: int, seed: int, max_factorial: i
         if fast_tsp is not None:  # only its solver is timed, not our matrix preparation
             nodes, matrix = problem(start, waypoints, goal, "euclidean")
             dist = merged_matrix(matrix, ordering.greedy(start, waypoints, goal).cost)
-            times, tours = _timed(partial(fast_tsp.solve_tsp_exact, dist), repeats)
+            with warnings.catch_warnings():  # its advice against n > 20: measured anyway
+                warnings.simplefilter("ignore", UserWarning)
+                times, tours = _timed(partial(fast_tsp.solve_tsp_exact, dist), repeats)
             row.times.setdefault("fast_tsp", []).extend(times)
             for tour in tours:
                 theirs = path_cost(matrix, merged_path(list(tour), len(nodes)))
@@ -182,6 +185,25 @@ def measure_large(n: int, *, instances: int, repeats: int, seed: int, size: int 
         for name, values in costs.items():
             row.gaps.setdefault(name, []).extend(100 * (c - best) / best for c in values)
     return row
+
+
+def measure_replans(n: int, *, starts: int, seed: int) -> tuple[float, float]:
+    """Seconds for ``starts`` replans of ``n`` waypoints: exact from scratch, and the planner."""
+    from mwnav.ordering.planner import OrderingPlanner
+
+    rng = np.random.default_rng([seed, n])
+    flat = rng.choice(900, n + 1 + starts, replace=False)  # a 30 x 30 grid
+    cells = [(int(c // 30), int(c % 30)) for c in flat]
+    waypoints, goal, origins = cells[:n], cells[n], cells[n + 1 :]
+    t0 = time.perf_counter()
+    scratch = [ordering.order_waypoints(s, waypoints, goal, method="exact") for s in origins]
+    t1 = time.perf_counter()
+    planner = OrderingPlanner(method="exact")
+    reused = [planner.next_order(s, waypoints, goal) for s in origins]
+    t2 = time.perf_counter()
+    if reused != scratch or planner.builds != 1:
+        raise AssertionError(f"the planner's orders differ from exact's at n={n}")
+    return t1 - t0, t2 - t1
 
 
 def _ms(values: list[float] | None) -> str:
@@ -255,6 +277,10 @@ def main(argv: list[str] | None = None) -> int:
         "--large", type=int, nargs="*", default=[30, 50, 100],
         help="waypoint counts of the heuristic rows, on 30 x 30 worlds (default: 30 50 100)",
     )  # fmt: skip
+    parser.add_argument(
+        "--replans", type=int, nargs="*", default=[14, 18],
+        help="waypoint counts of the replanning rows, 20 starts each (default: 14 18)",
+    )  # fmt: skip
     parser.add_argument("--repeats", type=int, default=3, help="calls per instance (default 3)")
     parser.add_argument("--instances", type=int, default=3, help="worlds per size (default 3)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the worlds (default 0)")
@@ -267,6 +293,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--repeats and --instances must be >= 1")
     if any(not 1 <= n <= ordering.MAX_EXACT for n in args.sizes):
         parser.error(f"--sizes must lie between 1 and {ordering.MAX_EXACT}")
+    if any(not 1 <= n <= 20 for n in args.replans):
+        parser.error("--replans must lie between 1 and 20")
     if any(not 3 <= n <= 400 for n in args.large):
         parser.error("--large must lie between 3 and 400 (a 30 x 30 world's free cells)")
     t0 = time.perf_counter()
@@ -283,6 +311,15 @@ def main(argv: list[str] | None = None) -> int:
         print(table(rows) + "\n")
     if large:
         print(large_table(large) + "\n")
+    if args.replans:
+        head = ["n", "replans", "exact from scratch ms", "OrderingPlanner ms", "x faster"]
+        lines = ["Replanning from 20 starts, same waypoints and goal", "", _line(head)]
+        lines.append("|" + "---|" * len(head))
+        for n in args.replans:
+            scratch, reused = measure_replans(n, starts=20, seed=args.seed)
+            cells = [str(n), "20", f"{1e3 * scratch:.0f}", f"{1e3 * reused:.0f}"]
+            lines.append(_line([*cells, f"{scratch / reused:.1f}"]))
+        print("\n".join(lines) + "\n")
     print(
         f"{args.instances} worlds per n (seed {args.seed}), {args.repeats} calls each "
         f"(once if a call takes > {_SLOW:g} s; find_tour once, 1 s); Euclidean costs; "
