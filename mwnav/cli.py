@@ -1,14 +1,24 @@
 """The ``mwnav`` command: a thin dispatcher to the module that owns each sub-command.
 
 Each sub-command lives beside the code it exercises and exposes ``main(argv) -> int``; this file
-only maps names to those functions, imported lazily so that ``mwnav bench ordering`` does not
-pay for CasADi or pymunk.
+maps names to those functions, imported lazily so that ``mwnav bench ordering`` does not pay for
+CasADi or pymunk, and keeps the contract every command shares:
+
+- exit 0: the command (or mission) succeeded; 1: it finished without success;
+- exit 2: bad input or usage, one line on stderr naming the flag or field, the value and what is
+  allowed (:mod:`mwnav.cli_checks`: argparse ``type=`` checks, :class:`~mwnav.cli_checks.
+  UsageError` for what only a combination of flags makes bad);
+- exit 3: an unexpected internal error, one line; ``--debug`` (``mwnav --debug run ...`` or after
+  the sub-command) prints the traceback as well.
 """
 
 from __future__ import annotations
 
 import importlib
 import sys
+import traceback
+
+from mwnav.cli_checks import EXIT_CODES, UsageError, fail
 
 COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("mwnav.run_cli", "one mission in an unknown world: metrics, --png, --html, --json"),
@@ -24,25 +34,57 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 
 def _usage() -> str:
-    lines = ["usage: mwnav COMMAND [options]   (mwnav COMMAND --help for its options)", ""]
+    lines = [
+        "usage: mwnav [--debug] COMMAND [options]   (mwnav COMMAND --help for its options)",
+        "",
+    ]
     lines += [f"  {name:<16} {text}" for name, (_, text) in COMMANDS.items()]
-    return "\n".join(lines)
+    return "\n".join([*lines, "", EXIT_CODES])
+
+
+def _split_debug(argv: list[str]) -> tuple[list[str], bool]:
+    """``argv`` without ``--debug`` (anywhere before a ``--``), and whether it was there."""
+    end = argv.index("--") if "--" in argv else len(argv)
+    kept = [a for a in argv[:end] if a != "--debug"] + argv[end:]
+    return kept, len(kept) != len(argv)
+
+
+def _run(name: str, argv: list[str], debug: bool) -> int:
+    prog = f"mwnav {name}"
+    try:
+        module = importlib.import_module(COMMANDS[name][0])
+        code = module.main(argv)
+    except SystemExit as exit_:  # argparse: --help (0) or a usage error (2, already printed)
+        code = exit_.code
+        return code if isinstance(code, int) else (0 if code is None else fail(prog, code))
+    except UsageError as err:  # bad input found after parsing: one line, exit 2
+        return fail(prog, str(err))
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:  # the contract: one line and exit 3, the traceback only on request
+        if debug:
+            traceback.print_exc()
+        first = (str(err).strip().splitlines() or [""])[0][:200]
+        hint = "" if debug else "; rerun with mwnav --debug for the traceback"
+        print(f"{prog}: internal error: {type(err).__name__}: {first}{hint}", file=sys.stderr)
+        return 3
+    return int(code or 0)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``mwnav`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
-    argv = list(sys.argv[1:] if argv is None else argv)
+    argv, debug = _split_debug(list(sys.argv[1:] if argv is None else argv))
     for words in (2, 1):
         name = " ".join(argv[:words])
         if len(argv) >= words and name in COMMANDS:
-            module = importlib.import_module(COMMANDS[name][0])
-            return int(module.main(argv[words:]) or 0)
+            return _run(name, argv[words:], debug)
     if argv and argv[0] in ("-h", "--help"):
         print(_usage())
         return 0
-    print(_usage(), file=sys.stderr)
     if argv:
-        print(f"\nmwnav: unknown command {' '.join(argv[:2])!r}", file=sys.stderr)
+        return fail("mwnav", f"unknown command {' '.join(argv[:2])!r}: see mwnav --help")
+    print(_usage(), file=sys.stderr)
     return 2
 
 

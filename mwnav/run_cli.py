@@ -1,11 +1,16 @@
 """``mwnav run``: one mission in an unknown world, its metrics as a table, and its pictures.
 
+Every flag is checked before the mission starts (exit code 2, one line naming the flag): numbers
+by their ``type=`` (:mod:`mwnav.cli_checks`), the world and flag combinations right after parsing,
+and the output paths (folders created, written to once) before the simulator is built.
+
 Examples
 --------
 ::
 
     mwnav run --seed 3 --png mission.png --html mission.html
     mwnav run --world my_world.json --no-adaptive-weights --method greedy --json out.json
+    mwnav run --size 14 --waypoints 12 --obstacles 40-60 --noise realistic
 """
 
 from __future__ import annotations
@@ -14,64 +19,183 @@ import argparse
 import sys
 from pathlib import Path
 
+from mwnav.cli_checks import (
+    EXIT_CODES,
+    FIGURE_SUFFIXES,
+    Parser,
+    UsageError,
+    float_range,
+    int_range,
+    namespace_outputs,
+    output_file,
+    prepare_outputs,
+)
+from mwnav.mpc.config import SOLVERS
 from mwnav.ordering import METHODS
-from mwnav.world import GridWorld, InvalidWorld
+from mwnav.world import MAX_SIZE, GridWorld, InvalidWorld
 
 __all__ = ["main", "build_parser"]
+
+NOISE_NAMES = ("none", "realistic", "harsh")  # mwnav.sim.NOISE_PRESETS, without importing pymunk
+MAX_WAYPOINTS = 20  # the exact solver's table at 20: 0.18 s and 92 MB (README)
+# best_cost and probabilistic walk the n! orders: 0.9 s and 2 s at 11 waypoints, x12 per extra one.
+MAX_WAYPOINTS_ENUMERATED = 11
+MAX_TIME = 3600.0  # simulated seconds: ~24 000 ticks of records; a paper mission takes ~60 s
+OUTPUTS = ("--png", "--json", "--html")
+
+
+def _obstacles(text: str) -> int | tuple[int, int]:
+    """``--obstacles``: ``N`` or an inclusive range ``LO-HI``, non-negative integers."""
+    parts = text.split("-") if "-" in text.strip("-") else [text]
+    try:
+        values = [int(p) for p in parts if len(p) <= 9]
+    except ValueError:
+        values = []
+    if len(values) != len(parts) or len(values) > 2 or min(values, default=-1) < 0:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer N or a range LO-HI of integers >= 0, got {text[:40]!r}"
+        )
+    if len(values) == 2 and values[0] > values[1]:
+        raise argparse.ArgumentTypeError(f"range LO-HI needs LO <= HI, got {text!r}")
+    return values[0] if len(values) == 1 else (values[0], values[1])
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mwnav run``."""
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="mwnav run",
         description="Drive the robot through an unknown grid world and report the paper's metrics.",
+        epilog=EXIT_CODES + ". Output folders are created; paths are checked before the mission.",
     )
     source = p.add_mutually_exclusive_group()
-    source.add_argument("--seed", type=int, default=0, help="random paper world (default 0)")
+    source.add_argument(
+        "--seed", type=int_range(0, 2**32 - 1), default=0, help="random paper world (default 0)"
+    )
     source.add_argument("--world", type=Path, help="a world JSON file (see GridWorld.to_json)")
+    world = p.add_argument_group("random world (GridWorld.random; not with --world)")
+    world.add_argument(
+        "--size", type=int_range(2, MAX_SIZE), help=f"cells per side, 2-{MAX_SIZE} (default 10)"
+    )
+    world.add_argument(
+        "--waypoints",
+        type=int_range(0, MAX_WAYPOINTS),
+        help=f"intermediate waypoints, 0-{MAX_WAYPOINTS} (default 10)",
+    )
+    world.add_argument(
+        "--obstacles",
+        type=_obstacles,
+        help="obstacle count N or range LO-HI (default 25-35 per 100 cells)",
+    )
     p.add_argument("--no-adaptive-resolution", action="store_true")
     p.add_argument("--no-turn-correction", action="store_true")
     p.add_argument("--no-adaptive-weights", action="store_true")
-    p.add_argument("--method", choices=METHODS, default="exact", help="next-waypoint method")
-    p.add_argument("--gamma", type=float, default=2.0, help="probabilistic method's gamma (>= 1)")
-    p.add_argument("--solver", default="ipopt", help="MPC solver: ipopt, fatrop or rti")
-    p.add_argument("--max-time", type=float, default=600.0, help="simulated seconds at most")
-    p.add_argument("--png", type=Path, help="write a picture of the mission")
-    p.add_argument("--html", type=Path, help="write the offline 3-D animation (meshcat)")
-    p.add_argument("--json", type=Path, help="write the metrics and events as JSON")
+    p.add_argument("--method", choices=METHODS, help="next-waypoint method (default exact)")
+    p.add_argument(
+        "--gamma", type=float_range(1.0), help="probabilistic method's gamma, >= 1 (default 2)"
+    )
+    p.add_argument("--solver", choices=SOLVERS, default="ipopt", help="MPC solver (default ipopt)")
+    p.add_argument(
+        "--max-time",
+        type=float_range(0.0, MAX_TIME, open_lo=True),
+        default=600.0,
+        help=f"simulated seconds at most, > 0 and <= {MAX_TIME:g} (default 600)",
+    )
+    p.add_argument(
+        "--noise", choices=NOISE_NAMES, default="none", help="sensor noise preset (default none)"
+    )
+    p.add_argument(
+        "--paper",
+        action="store_true",
+        help="the paper's navigator (MissionConfig.paper()) and method (probabilistic, gamma 2)",
+    )
+    figure = " or ".join(FIGURE_SUFFIXES)
+    p.add_argument("--png", type=output_file(*FIGURE_SUFFIXES), help=f"a picture ({figure})")
+    p.add_argument(
+        "--html", type=output_file(".html"), help="the offline 3-D animation (meshcat), .html"
+    )
+    p.add_argument("--json", type=output_file(".json"), help="the metrics and events, .json")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run ``mwnav run`` and return its exit code (2 for bad input)."""
-    args = build_parser().parse_args(argv)
+def _world(args: argparse.Namespace) -> GridWorld:
+    """The world of ``args``; :class:`UsageError` for a bad file or impossible random world."""
+    given = [f"--{k}" for k in ("size", "waypoints", "obstacles") if getattr(args, k) is not None]
+    if args.world is not None:
+        if given:
+            raise UsageError(f"{given[0]} is for random worlds: not with --world")
+        try:
+            return GridWorld.from_json(args.world)
+        except InvalidWorld as err:
+            raise UsageError(f"--world {str(args.world)!r}: {err}") from None
+    size = 10 if args.size is None else args.size
+    waypoints = 10 if args.waypoints is None else args.waypoints
+    obstacles = args.obstacles
+    if obstacles is None:  # the paper's density: 25-35 obstacles in a 10 x 10 world
+        obstacles = (round(0.25 * size * size), round(0.35 * size * size))
+    lo = obstacles if isinstance(obstacles, int) else obstacles[0]
+    if lo + waypoints + 2 > size * size:
+        raise UsageError(
+            f"--size {size} has {size * size} cells: no room for {lo} obstacles, {waypoints} "
+            "waypoints, start and goal; use fewer --obstacles or --waypoints or a larger --size"
+        )
     try:
-        world = GridWorld.from_json(args.world) if args.world else GridWorld.random(args.seed)
-    except InvalidWorld as err:
-        print(f"mwnav run: invalid world {args.world}: {err}", file=sys.stderr)
-        return 2
-    if args.gamma < 1:
-        print(f"mwnav run: --gamma must be >= 1, got {args.gamma}", file=sys.stderr)
-        return 2
+        return GridWorld.random(args.seed, size=size, n_waypoints=waypoints, n_obstacles=obstacles)
+    except ValueError as err:  # e.g. obstacles so dense that the goal is never reachable
+        raise UsageError(f"--obstacles {args.obstacles or obstacles}: {err}") from None
 
-    # Imported here so that a bad --world answers at once, before CasADi and pymunk load.
-    from tqdm.auto import tqdm
 
+def _setup(args: argparse.Namespace) -> tuple[GridWorld, dict]:
+    """Everything ``simulate`` needs, checked: any problem is a :class:`UsageError`."""
+    world = _world(args)
+    method = args.method or ("probabilistic" if args.paper else "exact")
+    gamma = 2.0 if args.gamma is None else args.gamma
+    limit = MAX_WAYPOINTS_ENUMERATED if method in ("best_cost", "probabilistic") else MAX_WAYPOINTS
+    if len(world.waypoints) > limit:
+        raise UsageError(
+            f"--method {method} handles at most {limit} waypoints, the world has "
+            f"{len(world.waypoints)}: use --method exact or fewer --waypoints"
+        )
+    # Imported here so that bad input answers before CasADi and pymunk load.
     from mwnav.adaptive import Features
-    from mwnav.mission import simulate
+    from mwnav.mission import MissionConfig
     from mwnav.mpc import MPCConfig
+    from mwnav.robot import DiffDrive
+    from mwnav.world import check_fits
 
     try:
         mpc = MPCConfig(solver=args.solver)
     except ValueError as err:
-        print(f"mwnav run: {err}", file=sys.stderr)
-        return 2
+        raise UsageError(f"--solver: {err}") from None
+    overrides = {}
+    if args.noise != "none":
+        from mwnav.sim import noise_preset
+
+        overrides["sim"] = noise_preset(args.noise)
+    config = MissionConfig.paper(**overrides) if args.paper else MissionConfig(**overrides)
+    try:
+        check_fits(world, getattr(config, "robot", None) or DiffDrive())
+    except InvalidWorld as err:
+        raise UsageError(f"--world {str(args.world)!r}: {err}") from None
     features = Features(
         adaptive_resolution=not args.no_adaptive_resolution,
         turn_correction=not args.no_turn_correction,
         adaptive_weights=not args.no_adaptive_weights,
     )
+    prepare_outputs(namespace_outputs(args, OUTPUTS))
+    options = dict(features=features, method=method, gamma=gamma, mpc=mpc, config=config)
+    return world, dict(options, seed=args.seed, max_time=args.max_time)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``mwnav run``: 0 when the mission succeeded, 1 when not, 2 for bad input."""
+    args = build_parser().parse_args(argv)
+    world, options = _setup(args)
+
+    from tqdm.auto import tqdm
+
+    from mwnav.mission import simulate
+
     total = len(world.waypoints) + 1
     with tqdm(total=total, unit="wp", disable=args.quiet or None, desc="mission") as bar:
 
@@ -80,10 +204,7 @@ def main(argv: list[str] | None = None) -> int:
                 bar.set_postfix_str(f"t={t:.0f} s", refresh=False)
                 bar.update(reached - bar.n)
 
-        result = simulate(
-            world, features=features, method=args.method, gamma=args.gamma, mpc=mpc,
-            seed=args.seed, max_time=args.max_time, progress=progress,
-        )  # fmt: skip
+        result = simulate(world, progress=progress, **options)
     print(result.metrics.table())
     for kind in ("waypoint_unreachable", "solver_fallback", "stuck", "collision"):
         n = sum(e.kind.value == kind for e in result.events)
@@ -102,8 +223,11 @@ def main(argv: list[str] | None = None) -> int:
 
         write_mission_html(result, args.html)
         print(f"wrote {args.html}")
+    sys.stdout.flush()
     return 0 if result.metrics.success else 1
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())
+if __name__ == "__main__":  # through mwnav's dispatcher, which keeps the exit-code contract
+    from mwnav.cli import main as mwnav_main
+
+    raise SystemExit(mwnav_main(["run", *sys.argv[1:]]))

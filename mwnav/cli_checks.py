@@ -1,0 +1,260 @@
+"""Checked command-line input for every ``mwnav`` command: one parser class, ``type=`` functions.
+
+The contract (:mod:`mwnav.cli`): exit 0 when the command succeeded, 1 when it finished without
+success, 2 for bad input, with ONE line on stderr naming the flag, the value and what is allowed,
+and 3 for an internal error. This module gives the pieces a command needs for the exit-2 part:
+
+- :class:`Parser`, an ``argparse.ArgumentParser`` whose errors are one line (no usage block);
+  :func:`one_line_errors` gives an existing parser the same behaviour;
+- ``type=`` functions that refuse NaN, infinities and out-of-range numbers while parsing:
+  :func:`int_range`, :func:`float_range`, and output paths by kind: :func:`output_file`,
+  :func:`output_dir`;
+- :class:`UsageError`, raised after parsing for input that only a combination of flags makes bad
+  (``mwnav`` prints it as one line and exits 2); :func:`prepare_outputs` creates the folders of the
+  output paths (or refuses them) before any work starts.
+
+Examples
+--------
+>>> p = Parser(prog="demo")
+>>> _ = p.add_argument("--gamma", type=float_range(1.0), default=2.0)
+>>> _ = p.add_argument("--png", type=output_file(*FIGURE_SUFFIXES))
+>>> p.parse_args(["--gamma", "3"]).gamma
+3.0
+>>> p.parse_args(["--gamma", "nan"])
+Traceback (most recent call last):
+...
+SystemExit: 2
+>>> output_file(".json")("out.txt")
+Traceback (most recent call last):
+...
+argparse.ArgumentTypeError: 'out.txt' must end in .json
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+import types
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import Any, NoReturn
+
+__all__ = [
+    "EXIT_CODES",
+    "FIGURE_SUFFIXES",
+    "Parser",
+    "UsageError",
+    "fail",
+    "float_range",
+    "int_range",
+    "namespace_outputs",
+    "one_line_errors",
+    "output_dir",
+    "output_file",
+    "prepare_outputs",
+]
+
+#: What ``mwnav`` returns; printed in ``mwnav run --help`` and the README.
+EXIT_CODES = (
+    "exit codes: 0 success; 1 finished without success (a waypoint or the goal not reached); "
+    "2 bad input or usage (one line on stderr naming the flag or field); "
+    "3 internal error (one line; the traceback with mwnav --debug)"
+)
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")  # what mwnav.viz.save_figure writes by suffix
+
+
+class UsageError(ValueError):
+    """Bad command-line input found after parsing; ``mwnav`` prints it as one line, exit code 2."""
+
+
+def _one_line_error(self: argparse.ArgumentParser, message: str) -> NoReturn:
+    # argparse prints the whole usage block before the message; one line names the problem.
+    self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+class Parser(argparse.ArgumentParser):
+    """``argparse.ArgumentParser`` with one-line errors: ``PROG: error: MESSAGE (see PROG --help)``.
+
+    Examples
+    --------
+    >>> import contextlib, io
+    >>> err = io.StringIO()
+    >>> with contextlib.redirect_stderr(err), contextlib.suppress(SystemExit):
+    ...     Parser(prog="mwnav demo").parse_args(["--nope"])
+    >>> err.getvalue()
+    'mwnav demo: error: unrecognized arguments: --nope (see mwnav demo --help)\\n'
+    """
+
+    error = _one_line_error
+
+
+def one_line_errors(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Give an existing parser :class:`Parser`'s one-line errors (returns it)."""
+    if not isinstance(parser, Parser):
+        parser.error = types.MethodType(_one_line_error, parser)  # type: ignore[method-assign]
+    return parser
+
+
+def _g(value: float) -> str:
+    return str(value) if isinstance(value, int) else f"{value:g}"
+
+
+def _bounds(lo: float | None, hi: float | None, *, kind: str) -> str:
+    if lo is not None and hi is not None:
+        return f"{kind} from {_g(lo)} to {_g(hi)}"
+    if lo is not None:
+        return f"{kind} >= {_g(lo)}"
+    return f"{kind} <= {_g(hi)}" if hi is not None else kind
+
+
+def int_range(lo: int | None = None, hi: int | None = None) -> Callable[[str], int]:
+    """An argparse ``type=``: an integer in ``[lo, hi]`` (either end optional).
+
+    Examples
+    --------
+    >>> int_range(0)("7"), int_range(0, 9)("-0")
+    (7, 0)
+    >>> int_range(0)("-5")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be an integer >= 0, got '-5'
+    """
+    allowed = _bounds(lo, hi, kind="an integer")
+
+    def parse(text: str) -> int:
+        # Long digit strings are refused by length: int() of 5000 digits raises its own error.
+        try:
+            value = int(text) if len(text) <= 30 else None
+        except ValueError:
+            value = None
+        if value is None or (lo is not None and value < lo) or (hi is not None and value > hi):
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {text[:40]!r}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def float_range(
+    lo: float | None = None, hi: float | None = None, *, open_lo: bool = False
+) -> Callable[[str], float]:
+    """An argparse ``type=``: a finite number in ``[lo, hi]`` (``(lo, hi]`` with ``open_lo``).
+
+    Examples
+    --------
+    >>> float_range(0, open_lo=True)("1e-3")
+    0.001
+    >>> float_range(1.0)("inf")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be a finite number >= 1, got 'inf'
+    >>> float_range(0, 10, open_lo=True)("0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be a finite number > 0 and <= 10, got '0'
+    """
+    if open_lo and lo is not None:
+        allowed = f"a finite number > {lo:g}" + (f" and <= {hi:g}" if hi is not None else "")
+    else:
+        allowed = _bounds(lo, hi, kind="a finite number")
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text) if len(text) <= 40 else math.nan
+        except ValueError:
+            value = math.nan
+        low = lo is not None and (value <= lo if open_lo else value < lo)
+        if not math.isfinite(value) or low or (hi is not None and value > hi):
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {text[:40]!r}")
+        return value
+
+    parse.__name__ = "number"
+    return parse
+
+
+def _nearest_existing(path: Path) -> Path:
+    for parent in (path, *path.parents):
+        if parent.exists():
+            return parent
+    return Path(".")
+
+
+def output_file(*suffixes: str) -> Callable[[str], Path]:
+    """An argparse ``type=``: a file to write, ending in one of ``suffixes`` (case-insensitive).
+
+    Refuses, while parsing, a wrong suffix, an existing directory, and a path under an existing
+    file; :func:`prepare_outputs` then creates the folder and checks that it can be written.
+    """
+    allowed = " or ".join(suffixes)
+
+    def parse(text: str) -> Path:
+        path = Path(text).expanduser()
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"{text!r} is a directory: give a file name")
+        if path.suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(f"{text!r} must end in {allowed}")
+        base = _nearest_existing(path.parent)
+        if not base.is_dir():
+            raise argparse.ArgumentTypeError(f"{text!r}: {str(base)!r} is a file, not a folder")
+        return path
+
+    parse.__name__ = "output file"
+    return parse
+
+
+def output_dir(text: str) -> Path:
+    """An argparse ``type=``: a folder to write into (created by :func:`prepare_outputs`).
+
+    Examples
+    --------
+    >>> output_dir("results/new")
+    PosixPath('results/new')
+    """
+    path = Path(text).expanduser()
+    base = _nearest_existing(path)
+    if not base.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r}: {str(base)!r} is a file, not a folder")
+    return path
+
+
+def _probe(folder: Path) -> None:
+    """Create and delete a file in ``folder``: the only reliable write test (root, /proc)."""
+    with tempfile.NamedTemporaryFile(dir=folder, prefix=".mwnav-write-test-"):
+        pass
+
+
+def prepare_outputs(outputs: dict[str, Path | None], *, folders: Iterable[str] = ()) -> None:
+    """Create the folders of ``outputs`` (flag -> path) and check they can be written.
+
+    ``folders`` names the flags whose path is itself a folder (``--out``). Raises
+    :class:`UsageError` naming the flag when a folder cannot be created or written.
+    """
+    folders = set(folders)
+    for flag, path in outputs.items():
+        if path is None:
+            continue
+        folder = path if flag in folders else path.parent
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            _probe(folder)
+            if path.exists() and not os.access(path, os.W_OK):
+                raise PermissionError(f"{path} is read-only")
+        except OSError as err:
+            reason = err.strerror or str(err)
+            raise UsageError(
+                f"{flag} {str(path)!r}: cannot write to {str(folder)!r}: {reason}"
+            ) from None
+
+
+def fail(prog: str, message: str) -> int:
+    """Print ``PROG: error: MESSAGE`` as one line on stderr and return exit code 2."""
+    print(f"{prog}: error: {' '.join(str(message).split())}", file=sys.stderr)
+    return 2
+
+
+def namespace_outputs(args: Any, flags: Iterable[str]) -> dict[str, Path | None]:
+    """``{"--png": args.png, ...}`` for the given flag names that ``args`` has."""
+    return {f: getattr(args, f.lstrip("-").replace("-", "_"), None) for f in flags}
