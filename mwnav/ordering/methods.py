@@ -1,10 +1,10 @@
 """``order_waypoints``: one entry point for every ordering method, with its argument checks.
 
 ``auto`` is the exact solver while it is fast and the heuristic beyond: up to
-:data:`AUTO_EXACT_MAX` waypoints Held-Karp takes at most a few tens of milliseconds (measured by
-``mwnav bench ordering``: about 10 ms at 16 and 40 ms at 18 waypoints on a 2-core machine), past
-that its 2^n table grows fourfold every two waypoints while the heuristic, within a fraction of a
-percent of the best known tours, stays below 50 ms up to 100 waypoints.
+:data:`AUTO_EXACT_MAX` = 16 waypoints. Measured by ``mwnav bench ordering`` on the 2-core project
+machine with a load average of about 9: exact took 10-35 ms at 16 waypoints and 130-140 ms at 18
+(its 2^n table grows fourfold every two waypoints), the heuristic 20-28 ms at 30-100 waypoints,
+within 0.1 % of the best known tours.
 """
 
 from __future__ import annotations
