@@ -175,7 +175,7 @@ def point_window(
     horizon: int,
     *,
     start_index: int,
-    advance_within: float = 0.1,
+    advance_within: float = 0.05,
 ) -> np.ndarray:
     """Point tracking (Section IV-D5): the next path point, repeated ``horizon`` times.
 
@@ -212,7 +212,7 @@ def point_window(
 
     Within ``advance_within`` of (0.7, 0.5), the target moves on to the next point:
 
-    >>> point_window(p, (0.65, 0.5, 0.0), 1, start_index=1).round(2).tolist()
+    >>> point_window(p, (0.68, 0.5, 0.0), 1, start_index=1).round(2).tolist()
     [[0.9, 0.5, 0.0]]
     """
     if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
