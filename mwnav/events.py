@@ -25,6 +25,9 @@ class EventKind(StrEnum):
     COLLISION = "collision"
     STUCK = "stuck"
     RECOVERY = "recovery"
+    INSPECTING = "inspecting"
+    READING_REJECTED = "reading_rejected"
+    MISSION_ABORTED = "mission_aborted"
 
 
 @dataclass(frozen=True)

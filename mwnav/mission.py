@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from mwnav.adaptive import Features
+from mwnav.estimation import EstimatorConfig
 from mwnav.events import Event, EventKind
 from mwnav.interfaces import Cell, Tick, TickLog
 from mwnav.metrics import (
@@ -67,6 +68,32 @@ class MissionConfig:
             raise ValueError(
                 f"MissionConfig.control_period must be positive or None, got {self.control_period}"
             )
+
+    @classmethod
+    def paper(cls, **overrides) -> MissionConfig:
+        """The paper's navigator (:meth:`NavigatorConfig.paper`), for Table I and its lessons.
+
+        ``MissionConfig()`` is mwnav's best navigator; this preset keeps the paper's choices so
+        that the two can be run side by side. ``overrides`` replace any field.
+
+        Examples
+        --------
+        >>> MissionConfig.paper().navigator.estimation
+        'raw'
+        """
+        return cls(**{"navigator": NavigatorConfig.paper(), **overrides})
+
+
+def _with_sensor_specs(navigator: NavigatorConfig, sim: SimConfig) -> NavigatorConfig:
+    """The filter's noise model from the sensors' specifications, unless one was given.
+
+    A robot's designer knows its sensors' data sheets (not their readings' errors): that is all
+    the estimator is told.
+    """
+    if navigator.estimation != "ekf" or navigator.estimator is not None:
+        return navigator
+    spec = EstimatorConfig.from_noise(gps_std=sim.gps.noise_std, imu_std=sim.imu.noise_std)
+    return replace(navigator, estimator=spec)
 
 
 @dataclass(frozen=True)
@@ -159,7 +186,7 @@ def simulate(
     world: GridWorld,
     *,
     features: Features | None = None,
-    method: str = "exact",
+    method: str | Callable = "auto",
     gamma: float = 2.0,
     mpc: MPCConfig | None = None,
     seed: int = 0,
@@ -210,7 +237,8 @@ def simulate(
     sim = Simulator(world, robot=config.robot, config=config.sim, seed=seed)
     nav = Navigator(
         world.task(), features=features, method=method, gamma=gamma, mpc=mpc,
-        config=config.navigator, robot=config.robot, seed=seed, controller=controller,
+        config=_with_sensor_specs(config.navigator, config.sim), robot=config.robot, seed=seed,
+        controller=controller,
     )  # fmt: skip
     total = len(world.waypoints) + 1
     ticks: list[Tick] = []

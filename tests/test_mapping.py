@@ -1,4 +1,4 @@
-"""The known map: votes, blocking rules, shortest paths, NoPath and the cached path cost."""
+"""The known map: log-odds evidence, blocking and freeing, confirmation, paths and NoPath."""
 
 from __future__ import annotations
 
@@ -31,8 +31,8 @@ def test_starts_empty():
     assert m.shortest_path((0, 0), (9, 9))[-1] == (9, 9)
 
 
-def test_blocks_only_cells_with_enough_votes():
-    m = KnownMap(10, config=MapConfig(vote_threshold=3))
+def test_blocks_only_cells_with_enough_evidence():
+    m = KnownMap(10, config=MapConfig(block_at=3.0))
     hx, hy = face_hits(2)
     assert m.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == set()
     # The face points were pushed into the obstacle cell (3, 2), not the free cell (2, 2).
@@ -42,6 +42,7 @@ def test_blocks_only_cells_with_enough_votes():
     assert m.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == {(3, 2)}  # 2 + 1 votes: blocked
     assert m.blocked == {(3, 2)} and (3, 2) not in m.graph
     assert m.version == 1
+    assert m.log_odds[3, 2] == 3.0
     # More hits on a cell already blocked change nothing.
     assert m.add_scan(ORIGIN, *face_hits(5), robot_cell=(1, 2)) == set()
     assert m.version == 1
@@ -49,24 +50,74 @@ def test_blocks_only_cells_with_enough_votes():
 
 def test_without_push_face_hits_land_in_the_free_cell():
     # Why hit_push exists: points on x = 3 - 1e-12 (a ray caster's rounding) floor into cell 2.
-    m = KnownMap(10, config=MapConfig(hit_push=0.0, free_weight=0.0))
+    m = KnownMap(10, config=MapConfig(hit_push=0.0, l_free=0.0))
     hx, hy = face_hits(5, x=3.0 - 1e-12)
     assert m.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == {(2, 2)}
     pushed = KnownMap(10)
     assert pushed.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == {(3, 2)}
 
 
-def test_per_scan_votes_do_not_accumulate():
-    m = KnownMap(10, config=MapConfig(vote_threshold=3, accumulate=False))
+def test_one_scan_changes_a_cell_by_at_most_scan_cap():
+    m = KnownMap(10, config=MapConfig(scan_cap=2.0))
+    assert m.add_scan(ORIGIN, *face_hits(50), robot_cell=(1, 2)) == set()
+    assert m.log_odds[3, 2] == 2.0
+    assert m.add_scan(ORIGIN, *face_hits(50), robot_cell=(1, 2)) == {(3, 2)}
+    for _ in range(10):
+        m.add_scan(ORIGIN, *face_hits(50), robot_cell=(1, 2))
+    assert m.log_odds[3, 2] == m.config.l_max  # clamped
+
+
+def test_a_falsely_blocked_cell_is_freed_when_rays_pass_through_it():
+    m = KnownMap(10)
+    stray_x, stray_y = np.full(8, 2.5), np.linspace(2.2, 2.8, 8)
+    assert m.update(ORIGIN, stray_x, stray_y, robot_cell=(1, 2)).blocked == {(2, 2)}
+    assert (2, 2) not in m.graph and m.version == 1
+    # The robot now sees through (2, 2) to the face of (4, 2), scan after scan.
+    freed = set()
     for _ in range(5):
-        assert m.add_scan(ORIGIN, *face_hits(2), robot_cell=(1, 2)) == set()
-    assert m.add_scan(ORIGIN, *face_hits(3), robot_cell=(1, 2)) == {(3, 2)}
+        freed |= m.update(ORIGIN, *face_hits(40, x=4.0), robot_cell=(1, 2)).freed
+    assert freed == {(2, 2)} and not m.is_blocked((2, 2))
+    assert (2, 2) in m.graph and m.graph.degree((2, 2)) == 4  # the vertex and its edges are back
+    assert m.shortest_path((2, 1), (2, 3)) == [(2, 1), (2, 2), (2, 3)]
+    assert (4, 2) in m.blocked and m.version == 3
+
+
+def test_the_paper_rule_never_frees_a_cell():
+    m = KnownMap(10, config=MapConfig.paper())
+    m.add_scan(ORIGIN, np.full(8, 2.5), np.linspace(2.2, 2.8, 8), robot_cell=(1, 2))
+    for _ in range(5):
+        assert not m.update(ORIGIN, *face_hits(40, x=4.0), robot_cell=(1, 2)).freed
+    assert m.is_blocked((2, 2))
+
+
+def test_a_cell_is_confirmed_only_from_close_by_several_poses():
+    m = KnownMap(10)
+    m.add_scan(ORIGIN, *face_hits(40), robot_cell=(1, 2))
+    assert m.is_blocked((3, 2)) and not m.is_confirmed((3, 2))  # one pose
+    m.add_scan(ORIGIN, *face_hits(40), robot_cell=(1, 2))
+    assert not m.is_confirmed((3, 2))  # the same pose again does not count
+    m.add_scan((1.5, 2.0), *face_hits(40), robot_cell=(1, 2))
+    assert m.is_confirmed((3, 2))
+    far = KnownMap(20, config=MapConfig(max_range=None))
+    for y in (2.5, 2.0, 3.0):  # 6 m away: beyond confirm_range
+        far.add_scan((-3.0 + 0.01, y), *face_hits(40), robot_cell=(0, 2))
+    assert far.is_blocked((3, 2)) and not far.is_confirmed((3, 2))
+    assert m.is_confirmed((-1, 0))  # the walls are known
+
+
+def test_uncertain_poses_count_less_or_not_at_all():
+    m = KnownMap(10)
+    hits = face_hits(40)
+    assert m.add_scan(ORIGIN, *hits, robot_cell=(1, 2), pose_std=(0.5, 0.0)) == set()
+    assert m.log_odds[3, 2] == 0.0 and m.votes[3, 2] == 0  # not counted at all
+    assert m.add_scan(ORIGIN, *hits, robot_cell=(1, 2), pose_std=(0.13, 0.0)) == {(3, 2)}
+    assert 0 < m.log_odds[3, 2] <= m.config.scan_cap
 
 
 def test_never_blocks_robot_cell_or_protected_cells():
     m = KnownMap(10, protected=[(3, 2)])
     assert m.add_scan(ORIGIN, *face_hits(50), robot_cell=(1, 2)) == set()
-    assert m.votes[3, 2] == 0
+    assert m.log_odds[3, 2] <= 0
     # Hits inside the robot's own cell (e.g. its own body or a grazing ray) never block it ...
     hx, hy = np.full(20, 1.2), np.linspace(2.1, 2.9, 20)
     assert m.add_scan((1.0, 2.5), hx, hy, robot_cell=(1, 2)) == set()
@@ -189,10 +240,12 @@ def test_path_cost_is_cached_per_version(monkeypatch):
 
 
 def test_config_and_constructor_validation():
-    with pytest.raises(ValueError, match="vote_threshold"):
-        MapConfig(vote_threshold=0)
-    with pytest.raises(ValueError, match="vote_threshold"):
-        MapConfig(vote_threshold=2.5)
+    with pytest.raises(ValueError, match="clear_at < block_at"):
+        MapConfig(block_at=0.0)
+    with pytest.raises(ValueError, match="confirm_views"):
+        MapConfig(confirm_views=2.5)
+    with pytest.raises(ValueError, match="l_free"):
+        MapConfig(l_free=float("nan"))
     with pytest.raises(ValueError, match="hit_push"):
         KnownMap(4, config=MapConfig(hit_push=0.6))
     with pytest.raises(ValueError, match="size"):
@@ -226,8 +279,8 @@ def test_free_space_evidence_keeps_a_crossed_cell_free():
     stray_x, stray_y = np.full(5, 2.5), np.linspace(2.2, 2.8, 5)
     assert m.add_scan(ORIGIN, stray_x, stray_y, robot_cell=(1, 2)) == set()
     assert m.votes[2, 2] == 5 and not m.is_blocked((2, 2))
-    # The paper's rule (votes only) blocks it.
-    paper = KnownMap(10, config=MapConfig(free_weight=0.0))
+    # The paper's rule (hits only) blocks it.
+    paper = KnownMap(10, config=MapConfig.paper())
     paper.add_scan(ORIGIN, *face_hits(40), robot_cell=(1, 2))
     assert paper.add_scan(ORIGIN, stray_x, stray_y, robot_cell=(1, 2)) == {(2, 2)}
 
@@ -239,7 +292,7 @@ def test_hits_at_corners_and_beyond_max_range_do_not_vote():
     far = (np.full(5, 6.0), np.linspace(1.2, 1.8, 5))  # 4.5 m away
     assert m.add_scan((1.5, 1.5), *far, robot_cell=(1, 1)) == set()
     assert m.votes.sum() == 0
-    with pytest.raises(ValueError, match="free_weight"):
-        MapConfig(free_weight=-1)
+    with pytest.raises(ValueError, match="l_hit"):
+        MapConfig(l_hit=-1)
     with pytest.raises(ValueError, match="max_range"):
         MapConfig(max_range=0.0)

@@ -124,35 +124,29 @@ def test_fast_solver_mission_also_succeeds():
 
 
 def test_noisy_sensors_with_the_pose_filter_still_complete_the_mission():
-    """Range noise and dropouts, GPS and IMU noise and dropouts: the complementary pose filter and
-    the known map's free-space evidence keep the map clean enough to finish."""
-    from mwnav.navigator import NavigatorConfig
-    from mwnav.sim import GpsConfig, ImuConfig, LidarConfig, SimConfig
+    """Realistic noise on every sensor: the EKF and the log-odds map keep the map clean."""
+    from mwnav.sim import noise_preset
 
-    sim = SimConfig(
-        lidar=LidarConfig(noise_std=0.01, dropout=0.05),
-        gps=GpsConfig(noise_std=0.02, dropout=0.1),
-        imu=ImuConfig(noise_std=0.01, dropout=0.1),
-    )
-    config = MissionConfig(sim=sim, navigator=NavigatorConfig(gps_gain=0.3, imu_gain=0.3))
+    config = MissionConfig(sim=noise_preset("realistic"))
     world = GridWorld.random(1)
     result = simulate(world, config=config, seed=1, max_time=300.0)
     assert result.metrics.success, result.metrics.table()
     assert result.discovered <= world.obstacles
+    assert result.log.position_std[1:].max() < 0.1  # the filter knew where it was
 
 
 def test_success_is_judged_against_the_ground_truth(monkeypatch):
-    # Make the navigator wrongly give up on a reachable waypoint (as a falsely blocked cell
+    # Make the navigator wrongly give up on a reachable waypoint (as a falsely confirmed wall
     # would): the goal is still reached, but the mission is not a success.
-    from mwnav.navigator import Navigator
+    import mwnav.navigator_targets as targets
+    from mwnav.reachability import Reachability, check_reachability
 
-    def give_up_on_2_2(self, robot_cell):
-        if (2, 2) in self.remaining:
-            self.remaining.remove((2, 2))
-            self.unreachable.append((2, 2))
-            self._log(EventKind.WAYPOINT_UNREACHABLE, (2, 2), "forced")
+    def walled_2_2(known_map, source, target):
+        if tuple(target) == (2, 2):
+            return Reachability(False, True)
+        return check_reachability(known_map, source, target)
 
-    monkeypatch.setattr(Navigator, "_drop_unreachable", give_up_on_2_2)
+    monkeypatch.setattr(targets, "check_reachability", walled_2_2)
     result = simulate(_regression_world(), max_time=120.0)
     assert result.metrics.reached[-1] == (4, 4) and result.metrics.collisions == 0
     assert result.metrics.unreachable == [(2, 2)]

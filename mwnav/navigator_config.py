@@ -1,0 +1,165 @@
+"""The navigator's settings: every threshold of the loop, and the paper's preset beside mwnav's.
+
+Examples
+--------
+>>> NavigatorConfig().estimation, NavigatorConfig.paper().estimation
+('ekf', 'raw')
+>>> NavigatorConfig(max_recoveries=-1)
+Traceback (most recent call last):
+...
+ValueError: NavigatorConfig.max_recoveries must be an int >= 0, got -1
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from mwnav.adaptive import WeightSchedule
+from mwnav.estimation import EstimatorConfig
+from mwnav.mapping import MapConfig
+from mwnav.paths import PathConfig
+
+__all__ = ["ORDERING_COSTS", "NavigatorConfig"]
+
+ORDERING_COSTS = ("euclidean", "manhattan", "path", "hops")
+
+
+@dataclass(frozen=True)
+class NavigatorConfig:
+    """Settings of the navigator. The defaults are mwnav's best; :meth:`paper` is the paper's.
+
+    Attributes
+    ----------
+    reach_tolerance : float
+        A waypoint counts as reached when the estimated position is this close to its centre, m.
+    cruise_speed : float
+        The reference linear velocity ``u_ref`` given to the MPC along the path, m/s.
+    ordering_cost : {"euclidean", "manhattan", "path", "hops"}
+        Cost between waypoints for the next-waypoint choice: straight-line or Manhattan distance
+        between cell centres (the paper's Eq. 1-2), or the shortest path on the current known map
+        in metres ("path") or in grid steps ("hops", the paper's Section IV reading). The last two
+        follow the map, so every map change replans.
+    path, map : PathConfig, MapConfig
+        Reference-path and known-map settings.
+    schedule : WeightSchedule
+        The adaptive weight schedule (used when ``Features.adaptive_weights`` is on).
+    estimation : {"ekf", "raw"}
+        "ekf": an extended Kalman filter over odometry, GPS and IMU (:mod:`mwnav.estimation`).
+        "raw": the paper's use of the sensors, the GPS position and IMU yaw as they come
+        (dead reckoning on the last command while a reading is missing).
+    estimator : EstimatorConfig or None
+        The filter's noise model; None takes it from the sensors' specifications when
+        :func:`mwnav.simulate` knows them, else :class:`~mwnav.estimation.EstimatorConfig`'s
+        defaults.
+    stuck_time, stuck_distance : float
+        The robot is stuck when, for ``stuck_time`` seconds, it got no closer than
+        ``stuck_distance`` to its target and its path progress did not advance.
+    backoff_time, backoff_speed : float
+        Recovery: drive backwards at ``backoff_speed`` (m/s, negative) for ``backoff_time`` s,
+        when the known map and the last scan say the space behind is free; else turn in place.
+    max_recoveries : int
+        Recoveries allowed on the way to one target; one more ends the mission (an event says
+        why) instead of repeating forever.
+    max_fallbacks : int
+        Consecutive solver failures served from the shifted previous plan before stopping.
+    solver_abort_time : float
+        Seconds of consecutive solver failures (stopped) after which the mission ends.
+    max_inspections : int
+        Looks at one suspect cell (an unconfirmed blocked cell that walls a target in) before
+        its blockage is taken as confirmed.
+    look_turn_time : float
+        Seconds the robot may turn in place, at a look-out cell, to face the suspect cell.
+    resample_window : bool
+        Space the MPC's reference points at ``cruise_speed * dt`` along the path instead of
+        using consecutive path points (:func:`mwnav.paths.resample_window`): the references then
+        ask for the speed the robot can drive, which halves the cross-track error at corners.
+        The paper's preset turns it off, so that adaptive resolution has the paper's effect.
+    tracking : {"path", "point"}
+        Path tracking (default): the MPC tracks the next ``horizon`` references. Point tracking
+        (Section IV-D5, the alternative the paper argues against): only the next path point,
+        held over the horizon (:func:`mwnav.paths.point_window`) with a zero reference speed
+        (a state to stop in), so the robot slows at every point.
+    point_radius : float
+        Point tracking: a path point closer than this to the robot (m) is taken as passed.
+    """
+
+    reach_tolerance: float = 0.25
+    cruise_speed: float = 0.7
+    ordering_cost: str = "path"
+    path: PathConfig = field(default_factory=PathConfig)
+    map: MapConfig = field(default_factory=MapConfig)
+    schedule: WeightSchedule = field(default_factory=WeightSchedule)
+    estimation: str = "ekf"
+    estimator: EstimatorConfig | None = None
+    stuck_time: float = 6.0
+    stuck_distance: float = 0.05
+    backoff_time: float = 1.0
+    backoff_speed: float = -0.2
+    max_recoveries: int = 4
+    max_fallbacks: int = 3
+    solver_abort_time: float = 15.0
+    max_inspections: int = 2
+    look_turn_time: float = 4.0
+    resample_window: bool = True
+    tracking: str = "path"
+    point_radius: float = 0.05
+
+    def __post_init__(self) -> None:
+        positive = (
+            "reach_tolerance", "cruise_speed", "stuck_time", "stuck_distance", "backoff_time",
+            "solver_abort_time", "look_turn_time",
+        )  # fmt: skip
+        for name in positive:
+            value = getattr(self, name)
+            if not (_number(value) and 0 < value < math.inf):
+                raise ValueError(f"NavigatorConfig.{name} must be a positive number, got {value!r}")
+        for name in ("max_recoveries", "max_fallbacks", "max_inspections"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"NavigatorConfig.{name} must be an int >= 0, got {value!r}")
+        choices = {
+            "ordering_cost": ORDERING_COSTS,
+            "estimation": ("ekf", "raw"),
+            "tracking": ("path", "point"),
+        }
+        for name, allowed in choices.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(
+                    f"NavigatorConfig.{name} must be one of {', '.join(map(repr, allowed))}, "
+                    f"got {getattr(self, name)!r}"
+                )
+        if not (_number(self.backoff_speed) and -math.inf < self.backoff_speed < 0):
+            raise ValueError(
+                f"NavigatorConfig.backoff_speed must be negative, got {self.backoff_speed!r}"
+            )
+        if not (_number(self.point_radius) and 0 <= self.point_radius < math.inf):
+            raise ValueError(
+                f"NavigatorConfig.point_radius must be >= 0 metres, got {self.point_radius!r}"
+            )
+        kinds = {"path": PathConfig, "map": MapConfig, "schedule": WeightSchedule}
+        for name, kind in kinds.items():
+            if not isinstance(getattr(self, name), kind):
+                raise TypeError(f"NavigatorConfig.{name} must be a {kind.__name__}")
+        if self.estimator is not None and not isinstance(self.estimator, EstimatorConfig):
+            raise TypeError("NavigatorConfig.estimator must be an EstimatorConfig or None")
+
+    @classmethod
+    def paper(cls, **overrides) -> NavigatorConfig:
+        """The paper's navigator: its map rule, raw sensors, consecutive path points as references.
+
+        Straight-line ordering costs (Eq. 1-2), the known map that counts hits only and never
+        frees a cell, the GPS and IMU readings used as they come, and the MPC's references taken
+        at consecutive path points (so adaptive resolution changes the speed asked for).
+        ``overrides`` replace any field.
+        """
+        settings = dict(
+            ordering_cost="euclidean", map=MapConfig.paper(), estimation="raw",
+            resample_window=False,
+        )  # fmt: skip
+        settings.update(overrides)
+        return cls(**settings)
+
+
+def _number(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and not math.isnan(value)

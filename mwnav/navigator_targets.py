@@ -1,0 +1,242 @@
+"""Which target next, and the path to it: the planning half of the navigator's tick.
+
+:class:`TargetPlanner` keeps the mission's bookkeeping (waypoints remaining, reached, given up),
+chooses the next waypoint with :class:`~mwnav.ordering.OrderingPlanner`, plans the A* path on the
+known map and turns it into a reference path. A waypoint (or the goal) that the known map walls
+in is given up only when :func:`~mwnav.reachability.check_reachability` says the walls are
+confirmed; otherwise the robot drives to a look-out cell beside the suspect cell and turns to
+face it, and the next scans confirm the blockage or free the cell. A suspect that stays
+unconfirmed after ``NavigatorConfig.max_inspections`` looks is taken as confirmed, so every
+mission ends.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from mwnav.events import EventKind
+from mwnav.interfaces import Cell
+from mwnav.mapping import KnownMap, MapUpdate
+from mwnav.navigator_config import NavigatorConfig
+from mwnav.ordering import OrderingPlanner
+from mwnav.paths import ReferencePath, build_reference_path
+from mwnav.reachability import Reachability, check_reachability
+from mwnav.world import Task
+from mwnav.yaw import wrap_to_pi
+
+__all__ = ["TargetPlanner"]
+
+# Ordering costs of targets the known map cannot reach yet (a suspect goal): large, not inf,
+# so that the ordering still ranks the reachable waypoints by their own costs.
+_FAR = 1e9
+
+
+class TargetPlanner:
+    """The mission's targets and the reference path to the current one.
+
+    Parameters
+    ----------
+    task : Task
+        Start, waypoints, goal, grid.
+    known_map : KnownMap
+        The robot's map (shared with the navigator, which feeds it scans).
+    config : NavigatorConfig
+        Ordering cost, reach tolerance, inspection limits, path settings.
+    method, gamma, seed :
+        The ordering method (a name or a strategy callable) and its options.
+    log : callable
+        ``log(kind, cell, detail)``: where events go.
+    """
+
+    def __init__(
+        self,
+        task: Task,
+        known_map: KnownMap,
+        config: NavigatorConfig,
+        *,
+        method: str | Callable = "auto",
+        gamma: float = 2.0,
+        seed: int = 0,
+        log: Callable[[EventKind, Cell | None, str], None],
+    ) -> None:
+        self.task, self.known_map, self.config, self._log = task, known_map, config, log
+        self.method = method
+        self.ordering = None if callable(method) else OrderingPlanner(
+            method=method, gamma=gamma, rng=np.random.default_rng(seed))  # fmt: skip
+        self.remaining: list[Cell] = list(task.waypoints)
+        self.reached: list[Cell] = []
+        self.unreachable: list[Cell] = []
+        self.target: Cell | None = None
+        self.path: ReferencePath | None = None
+        self.paths: list[np.ndarray] = []
+        self.done = False
+        self.adaptive_resolution = True
+        self._inspecting: Cell | None = None  # the suspect cell being looked at
+        self._looks: dict[Cell, int] = {}
+        self._look_until: float | None = None
+        self._replan_next = False
+
+    # --- the tick's planning step ---------------------------------------------------------
+    def update(self, robot_cell: Cell, pose: np.ndarray, t: float, change: MapUpdate) -> bool:
+        """Mark reached targets and replan when needed; True when a new path was planned."""
+        reached = self._check_reached(pose)
+        if self.done:
+            return False
+        why = None
+        if reached:
+            why = "waypoint reached"
+        elif self.path is None or self._replan_next:
+            why = "map" if self.path is None else "looked"
+        elif change.freed or self._path_cut(change.blocked):
+            why = "map"
+        elif self._inspecting is not None and self._inspection_over(pose, t):
+            why = "looked"
+        if why is None:
+            return False
+        self._replan_next = False
+        self.replan(robot_cell, pose, t, reason=why)
+        return True
+
+    def look_turn(self, pose: np.ndarray, t: float) -> float | None:
+        """The turn rate that faces the suspect cell while looking at it, None when not looking."""
+        if self._look_until is None or self._inspecting is None:
+            return None
+        cx, cy = self.task.center(self._inspecting)
+        error = float(wrap_to_pi(math.atan2(cy - pose[1], cx - pose[0]) - pose[2]))
+        if abs(error) < 0.15 or t >= self._look_until:
+            self._looks[self._inspecting] = self._looks.get(self._inspecting, 0) + 1
+            self._look_until = None
+            self._replan_next = True
+            return 0.0
+        return float(np.clip(2.0 * error, -0.8, 0.8))
+
+    def abort(self, reason: str) -> None:
+        """End the mission now, saying why."""
+        self._log(EventKind.MISSION_ABORTED, self.target, reason)
+        self.done, self.path, self._look_until = True, None, None
+
+    # --- pieces -------------------------------------------------------------------------
+    def _check_reached(self, pose: np.ndarray) -> bool:
+        """Mark every remaining waypoint (the goal only when it is the last) within tolerance."""
+        reached = False
+        tol = self.config.reach_tolerance
+        for cell in list(self.remaining):
+            if math.dist(pose[:2], self.task.center(cell)) < tol:
+                self.remaining.remove(cell)
+                self.reached.append(cell)
+                self._log(EventKind.WAYPOINT_REACHED, cell, f"{len(self.reached)} reached")
+                reached = True
+        goal = self.task.goal
+        if not self.remaining and math.dist(pose[:2], self.task.center(goal)) < tol:
+            self.reached.append(goal)
+            self._log(EventKind.WAYPOINT_REACHED, goal, "goal reached")
+            self.done, self.path = True, None
+            reached = True
+        return reached
+
+    def _path_cut(self, blocked: set[Cell]) -> bool:
+        # With straight-line ordering costs we keep the target until it is reached or a new
+        # obstacle cuts its path (re-choosing from wherever the robot happens to be would only
+        # make it switch targets mid-way); map-based costs change with every map change.
+        if not blocked:
+            return False
+        if self.config.ordering_cost in ("path", "hops"):
+            return True
+        return self.path is not None and any(cell in blocked for cell in self.path.cells)
+
+    def _inspection_over(self, pose: np.ndarray, t: float) -> bool:
+        suspect = self._inspecting
+        if not self.known_map.is_blocked(suspect) or self.known_map.is_confirmed(suspect):
+            return True
+        if self._look_until is None and math.dist(pose[:2], self.task.center(self.target)) < (
+            self.config.reach_tolerance
+        ):
+            self._look_until = t + self.config.look_turn_time  # arrived: turn to face it
+        return False
+
+    def _verdict(self, robot_cell: Cell, cell: Cell) -> Reachability:
+        verdict = check_reachability(self.known_map, robot_cell, cell)
+        # A suspect already looked at often enough is taken as confirmed; re-check, since the
+        # cheapest way may now cross another suspect. Each pass confirms one more cell.
+        while (
+            not verdict.confirmed
+            and self._looks.get(verdict.suspect, 0) >= self.config.max_inspections
+        ):
+            self.known_map.confirm(verdict.suspect)
+            self._log(
+                EventKind.INSPECTING, verdict.suspect, "still blocked after looking: confirmed"
+            )
+            verdict = check_reachability(self.known_map, robot_cell, cell)
+        return verdict
+
+    def replan(self, robot_cell: Cell, pose: np.ndarray, t: float, *, reason: str) -> None:
+        """Choose the next target (or a look-out cell) and plan the reference path to it."""
+        self._inspecting, self._look_until = None, None
+        reachable, suspects = [], []
+        for cell in list(self.remaining):
+            verdict = self._verdict(robot_cell, cell)
+            if verdict.reachable:
+                reachable.append(cell)
+            elif verdict.confirmed:
+                self.remaining.remove(cell)
+                self.unreachable.append(cell)
+                self._log(EventKind.WAYPOINT_UNREACHABLE, cell, "walled in by confirmed cells")
+            else:
+                suspects.append(verdict)
+        goal = self.task.goal
+        if reachable:
+            target = self._order(robot_cell, reachable, goal)
+        else:
+            if not suspects:
+                verdict = self._verdict(robot_cell, goal)
+                if verdict.reachable:
+                    target = goal
+                elif verdict.confirmed:
+                    self.unreachable.append(goal)
+                    self._log(EventKind.WAYPOINT_UNREACHABLE, goal, "the goal is walled in by "
+                              "confirmed cells: mission ends")  # fmt: skip
+                    self.done, self.path = True, None
+                    return
+                else:
+                    suspects.append(verdict)
+            if suspects:
+                verdict = min(suspects, key=lambda v: self._hop_distance(robot_cell, v.look_from))
+                self._inspecting, target = verdict.suspect, verdict.look_from
+                self._log(EventKind.INSPECTING, verdict.suspect, f"look from {verdict.look_from}: "
+                          "is it really blocked?")  # fmt: skip
+                if target == robot_cell:
+                    self._look_until = t + self.config.look_turn_time
+        self._plan_path(robot_cell, target, pose, reason)
+
+    def _order(self, robot_cell: Cell, waypoints: list[Cell], goal: Cell) -> Cell:
+        cost = self._cost()
+        if self.ordering is None:
+            return list(self.method(robot_cell, list(waypoints), goal, cost))[0]
+        return self.ordering.next_order(robot_cell, waypoints, goal, cost)[0]
+
+    def _cost(self):
+        kind = self.config.ordering_cost
+        if kind in ("euclidean", "manhattan"):
+            return kind
+        metres = self.known_map.path_cost()
+        scale = 1.0 if kind == "path" else 1.0 / self.known_map.cell_size
+        return lambda a, b: min(metres(a, b) * scale, _FAR)
+
+    def _hop_distance(self, a: Cell, b: Cell) -> float:
+        return self.known_map.path_cost()(a, b)
+
+    def _plan_path(self, robot_cell: Cell, target: Cell, pose: np.ndarray, reason: str) -> None:
+        self.target = target
+        cells = self.known_map.shortest_path(robot_cell, target)
+        self.path = build_reference_path(
+            cells,
+            cell_size=self.task.cell_size,
+            config=self.config.path,
+            adaptive=self.adaptive_resolution,
+            start_yaw=float(pose[2]),
+        )
+        self.paths.append(self.path.points)
+        self._log(EventKind.REPLANNED, target, f"{reason}: {len(cells)} cells to target")

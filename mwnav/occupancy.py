@@ -1,0 +1,316 @@
+"""Occupancy from LiDAR hits: log-odds per cell that rise with hits and fall with pass-throughs.
+
+This is the evidence behind :class:`mwnav.mapping.KnownMap`. Each scan gives every cell two
+counts: the hit points that landed in it and the samples of rays that crossed it on their way to
+a hit. Its log-odds of being occupied changes by::
+
+    delta = clip(l_hit * hits - l_free * pass_throughs, -scan_cap, +scan_cap)
+    L     = clip(L + delta, l_min, l_max)
+
+A real obstacle collects hits and is never crossed, so its ``L`` climbs to ``l_max``; a free cell
+that a noisy pose smeared a few hits into is crossed by the rays behind it and falls back. The
+clamps keep every belief revisable within a few scans (a cell at ``l_max`` needs
+``(l_max - clear_at) / scan_cap`` clear views to be freed). Hits are weighted by how far the
+pose's uncertainty may have moved them (``position_std + range * yaw_std``): a scan taken while
+the robot is unsure of where it is counts less, or not at all.
+
+The grid also remembers how each cell's evidence was gathered: a cell hit by many rays from
+close (``confirm_range``) in scans taken from poses at least ``confirm_spacing`` apart is
+*confirmed*. The navigator trusts only confirmed cells when it declares a waypoint walled in.
+
+Examples
+--------
+>>> grid = OccupancyGrid(4, 1.0, MapConfig())
+>>> ys = np.linspace(1.05, 1.95, 10)  # ten hits on the face x = 2 of cell (2, 1)
+>>> grid.integrate((0.5, 1.5), np.full(10, 2.0), ys)
+>>> float(grid.log_odds[2, 1]), int(grid.hits[2, 1])
+(6.0, 10)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+__all__ = ["MapConfig", "OccupancyGrid", "hit_weights"]
+
+
+@dataclass(frozen=True)
+class MapConfig:
+    """Settings of the known map: how LiDAR evidence becomes blocked and free cells.
+
+    The evidence is occupancy in log-odds per cell (see :mod:`mwnav.occupancy`): hits raise it,
+    rays passing through lower it, both clamped so that the map can change its mind. A cell is
+    blocked once its log-odds reach ``block_at`` and freed again when they fall to ``clear_at``.
+
+    Parameters
+    ----------
+    l_hit : float
+        Log-odds added per hit point (times the hit's weight, see ``full_weight_error``).
+    l_free : float
+        Log-odds removed per pass-through sample (rays are sampled every tenth of a cell, so a
+        ray crossing a cell removes about ``10 * l_free``). 0 is the paper's rule: hits only.
+    scan_cap : float
+        Largest change of one cell's log-odds from one scan, either way: a single scan can
+        neither bury a cell at ``l_max`` nor wipe out a wall.
+    l_min, l_max : float
+        Clamps of the log-odds. ``l_max`` bounds how much clearing evidence a blocked cell
+        needs: ``(l_max - clear_at) / scan_cap`` scans that see through it.
+    block_at, clear_at : float
+        Hysteresis: blocked at ``log_odds >= block_at``, freed at ``log_odds <= clear_at``.
+        With ``l_hit = 1`` and no pass-throughs, ``block_at = 3`` blocks a cell on its third hit
+        point (the paper's vote threshold); a real face in range collects tens of points in one
+        scan (667 rays over 190 degrees are 5 mm apart per metre of range).
+    hit_push : float
+        Metres each hit point is moved across the grid line nearest to it, away from the sensor.
+        A ray that stops on an obstacle's face gives a point exactly on the cell boundary, which
+        floor division may put in the free cell in front; pushed a little, it lands inside the
+        obstacle cell. Keep it a few times the range noise and well below half a cell.
+    corner_margin : float
+        Metres. A hit closer than this to two grid lines at once lies where two faces meet: the
+        ray may have stopped on either, so the cell behind it is ambiguous and the point is not
+        counted.
+    error_push : float
+        Both the push and the corner margin grow by this many times the hit's possible
+        displacement from the pose's uncertainty (``s + r * a``, see ``full_weight_error``); the
+        push stays below 0.4 of a cell.
+    max_range : float or None
+        Metres. Hits farther than this from the sensor are not counted: an error of the heading
+        estimate moves a hit by range x error, so distant hits misplace cells first.
+    full_weight_error, max_hit_error : float
+        Metres. A hit at range ``r`` from a pose with position std ``s`` and yaw std ``a`` may be
+        off by ``s + r * a``: it counts fully up to ``full_weight_error``, not at all from
+        ``max_hit_error``. Scans taken while the pose is uncertain thus count less or not at all.
+    confirm_range, confirm_hits, confirm_spacing, confirm_views :
+        A blocked cell is *confirmed* when ``confirm_views`` scans, taken from poses at least
+        ``confirm_spacing`` m apart, each put ``confirm_hits`` or more hits into it from within
+        ``confirm_range`` m. Only confirmed cells may make the navigator give up a waypoint.
+    remember_visited : bool
+        Remember every cell the robot has been in as free for good. The robot's body fits inside
+        a free cell only, so this is safe unless the position error exceeds the robot's radius.
+
+    Examples
+    --------
+    >>> MapConfig(block_at=5.0).block_at
+    5.0
+    >>> MapConfig(hit_push=-1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: MapConfig.hit_push must be a finite number >= 0, got -1.0
+    >>> MapConfig.paper().l_free  # the paper counts hits only
+    0.0
+    """
+
+    l_hit: float = 1.0
+    l_free: float = 0.1
+    scan_cap: float = 6.0
+    l_min: float = -4.0
+    l_max: float = 12.0
+    block_at: float = 3.0
+    clear_at: float = 0.0
+    hit_push: float = 0.05
+    corner_margin: float = 0.03
+    error_push: float = 3.0
+    max_range: float | None = 4.0
+    full_weight_error: float = 0.06
+    max_hit_error: float = 0.2
+    confirm_range: float = 2.5
+    confirm_hits: int = 4
+    confirm_spacing: float = 0.25
+    confirm_views: int = 2
+    remember_visited: bool = True
+
+    def __post_init__(self) -> None:
+        nonneg = (
+            "l_hit", "l_free", "hit_push", "corner_margin", "full_weight_error", "error_push",
+        )  # fmt: skip
+        positive = ("scan_cap", "max_hit_error", "confirm_range", "confirm_spacing")
+        for name in nonneg + positive:
+            value = getattr(self, name)
+            ok = _number(value) and value >= 0 and (value > 0 or name in nonneg)
+            if not ok or (math.isinf(value) and name not in ("scan_cap", "max_hit_error")):
+                kind = ">= 0" if name in nonneg else "> 0"
+                raise ValueError(f"MapConfig.{name} must be a finite number {kind}, got {value!r}")
+        for name in ("l_min", "l_max", "block_at", "clear_at"):
+            if not _number(getattr(self, name)) or math.isnan(getattr(self, name)):
+                raise ValueError(f"MapConfig.{name} must be a number, got {getattr(self, name)!r}")
+        if not self.l_min <= self.clear_at < self.block_at <= self.l_max:
+            raise ValueError(
+                "MapConfig needs l_min <= clear_at < block_at <= l_max, got "
+                f"{self.l_min}, {self.clear_at}, {self.block_at}, {self.l_max}"
+            )
+        for name in ("confirm_hits", "confirm_views"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"MapConfig.{name} must be an int >= 1, got {value!r}")
+        if self.max_range is not None and not (_number(self.max_range) and self.max_range > 0):
+            raise ValueError(f"MapConfig.max_range must be positive or None, got {self.max_range}")
+
+    @classmethod
+    def paper(cls) -> MapConfig:
+        """The paper's known map: a cell is blocked for good on its third hit point."""
+        return cls(
+            l_free=0.0, scan_cap=math.inf, l_max=math.inf, clear_at=-math.inf, l_min=-math.inf,
+            max_hit_error=math.inf,
+        )  # fmt: skip
+
+
+def _number(value: object) -> bool:
+    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
+
+
+def hit_weights(
+    ranges: np.ndarray, pose_std: tuple[float, float], full_error: float, max_error: float
+) -> np.ndarray:
+    """Weight of each hit in [0, 1] from the displacement the pose's uncertainty may cause.
+
+    A hit at range ``r`` seen from a pose with position std ``s`` and yaw std ``a`` may be off by
+    about ``s + r * a``: weight 1 up to ``full_error``, 0 from ``max_error``, linear between.
+
+    Examples
+    --------
+    >>> hit_weights(np.array([1.0, 3.0, 10.0]), (0.02, 0.01), 0.05, 0.15)
+    array([1. , 1. , 0.3])
+    """
+    error = float(pose_std[0]) + np.asarray(ranges, dtype=float) * float(pose_std[1])
+    if np.isinf(max_error):
+        return np.ones_like(error)
+    if max_error <= full_error:
+        return (error <= full_error).astype(float)
+    return np.clip((max_error - error) / (max_error - full_error), 0.0, 1.0)
+
+
+class OccupancyGrid:
+    """Log-odds, hit counts and the confirmation record of a ``size`` x ``size`` grid.
+
+    Parameters
+    ----------
+    size : int
+        Cells per side.
+    cell_size : float
+        Side of a cell, m.
+    config : MapConfig
+        The evidence weights, clamps and confirmation rule.
+    """
+
+    def __init__(self, size: int, cell_size: float, config: MapConfig) -> None:
+        self.size, self.cell_size, self.config = int(size), float(cell_size), config
+        shape = (self.size, self.size)
+        self.log_odds = np.zeros(shape)
+        self.hits = np.zeros(shape, dtype=np.int64)  # every hit point ever, for the lessons
+        self.views = np.zeros(shape, dtype=np.int64)
+        self._view_xy = np.full((*shape, 2), np.nan)
+        self.dropped = 0
+
+    def integrate(
+        self,
+        origin_xy: ArrayLike,
+        hit_x: ArrayLike,
+        hit_y: ArrayLike,
+        *,
+        pose_std: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
+        """Add one scan: hit points in the world frame, seen from ``origin_xy``."""
+        cfg = self.config
+        ox, oy = (float(v) for v in np.asarray(origin_xy, dtype=float).reshape(2))
+        hx = np.asarray(hit_x, dtype=float).ravel()
+        hy = np.asarray(hit_y, dtype=float).ravel()
+        if hx.shape != hy.shape:
+            raise ValueError(f"hit_x and hit_y differ in length: {hx.size} vs {hy.size}")
+        finite = np.isfinite(hx) & np.isfinite(hy)
+        self.dropped += hx.size - int(np.count_nonzero(finite))
+        hx, hy = hx[finite], hy[finite]
+        if not hx.size:
+            return
+        r = np.hypot(hx - ox, hy - oy)
+        weight = hit_weights(r, pose_std, cfg.full_weight_error, cfg.max_hit_error)
+        # How far the pose's uncertainty may have moved each hit: the push and the corner margin
+        # grow with it, so that a hit that landed short of its face still reaches the obstacle.
+        error = float(pose_std[0]) + r * float(pose_std[1])
+        usable = weight > 0
+        if cfg.max_range is not None:
+            usable &= r <= cfg.max_range
+        i, j, on_grid = self._hit_cells(ox, oy, hx, hy, error)
+        counted = usable & on_grid
+        flat = i[counted] * self.size + j[counted]
+        n = self.size * self.size
+        scan_hits = np.bincount(flat, weights=weight[counted], minlength=n).reshape(self.size, -1)
+        self.hits += np.bincount(flat, minlength=n).reshape(self.size, -1)
+        scan_free = self._pass_throughs(ox, oy, hx[usable], hy[usable], weight[usable])
+        delta = cfg.l_hit * scan_hits - cfg.l_free * scan_free
+        np.clip(delta, -cfg.scan_cap, cfg.scan_cap, out=delta)
+        self.log_odds += delta
+        np.clip(self.log_odds, cfg.l_min, cfg.l_max, out=self.log_odds)
+        close = counted & (r <= cfg.confirm_range) & (weight >= 0.5)
+        self._count_views(ox, oy, i[close] * self.size + j[close])
+
+    def _hit_cells(
+        self, ox: float, oy: float, hx: np.ndarray, hy: np.ndarray, error: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # Obstacles fill whole cells, so a true hit lies on a grid line: push the point across the
+        # nearest grid line, in the ray's direction along that axis. Pushing along the ray itself
+        # would carry hits near a face's end into the free neighbour cell. A hit near two grid
+        # lines at once (a corner) may belong to either face: it is not counted.
+        cfg, inv = self.config, 1.0 / self.cell_size
+        u, v = hx * inv, hy * inv
+        du, dv = np.abs(u - np.round(u)), np.abs(v - np.round(v))
+        on_vertical = du <= dv
+        push = np.minimum(cfg.hit_push + cfg.error_push * error, 0.4 * self.cell_size) * inv
+        i = np.floor(u + np.where(on_vertical, np.sign(hx - ox) * push, 0.0))
+        j = np.floor(v + np.where(on_vertical, 0.0, np.sign(hy - oy) * push))
+        margin = (cfg.corner_margin + cfg.error_push * error) * inv
+        ok = ((du > margin) | (dv > margin)) & (i >= 0) & (i < self.size) & (j >= 0)
+        ok &= j < self.size
+        i = np.where(ok, i, 0).astype(np.intp)
+        j = np.where(ok, j, 0).astype(np.intp)
+        return i, j, ok
+
+    def _pass_throughs(
+        self, ox: float, oy: float, hx: np.ndarray, hy: np.ndarray, weight: np.ndarray
+    ) -> np.ndarray:
+        """Per cell, the weighted samples (every tenth of a cell) of rays that crossed it."""
+        if self.config.l_free == 0 or hx.size == 0:
+            return np.zeros_like(self.log_odds)
+        dx, dy = hx - ox, hy - oy
+        r = np.hypot(dx, dy)
+        # Fine samples from the sensor on: a cell the robot looks across from close by (a face just
+        # beyond it) must see the short stretch of each ray inside it.
+        step = self.cell_size / 10
+        # Stop well short of the hit so that the face's own cell is not counted as crossed.
+        reach = r - 2 * self.config.hit_push
+        t = (np.arange(int(np.ceil(r.max() / step))) + 0.5) * step
+        along = t[None, :] < reach[:, None]
+        scale = np.divide(1.0, r, out=np.zeros_like(r), where=r > 0)[:, None] * t[None, :]
+        i = np.floor((ox + dx[:, None] * scale)[along] / self.cell_size).astype(np.intp)
+        j = np.floor((oy + dy[:, None] * scale)[along] / self.cell_size).astype(np.intp)
+        w = np.broadcast_to(weight[:, None], along.shape)[along]
+        ok = (i >= 0) & (i < self.size) & (j >= 0) & (j < self.size)
+        flat = i[ok] * self.size + j[ok]
+        n = self.size * self.size
+        return np.bincount(flat, weights=w[ok], minlength=n).reshape(self.size, -1)
+
+    def _count_views(self, ox: float, oy: float, flat: np.ndarray) -> None:
+        cfg = self.config
+        if not flat.size:
+            return
+        counts = np.bincount(flat, minlength=self.size * self.size)
+        for cell in np.flatnonzero(counts >= cfg.confirm_hits):
+            i, j = divmod(int(cell), self.size)
+            last = self._view_xy[i, j]
+            if np.isnan(last[0]) or np.hypot(ox - last[0], oy - last[1]) >= cfg.confirm_spacing:
+                self.views[i, j] += 1
+                self._view_xy[i, j] = (ox, oy)
+
+    def forget(self, cells: np.ndarray) -> None:
+        """Clear the evidence of the cells in the boolean mask (protected or visited cells)."""
+        self.log_odds[cells] = np.minimum(self.log_odds[cells], 0.0)
+        self.views[cells] = 0
+        self._view_xy[cells] = np.nan
+
+    def reset_views(self, i: int, j: int) -> None:
+        """A cleared cell starts its confirmation record again."""
+        self.views[i, j] = 0
+        self._view_xy[i, j] = np.nan
