@@ -12,11 +12,13 @@ for each MPC solver:
 
 from __future__ import annotations
 
-import argparse
 import os
 import platform
 
 import numpy as np
+
+from mwnav.cli_checks import Parser, int_range
+from mwnav.mpc.config import SOLVERS
 
 __all__ = ["main", "machine"]
 
@@ -33,10 +35,19 @@ def machine() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="mwnav bench mission", description=__doc__)
-    p.add_argument("--worlds", type=int, default=5, help="random worlds per solver (default 5)")
-    p.add_argument("--seed", type=int, default=0, help="first world seed (default 0)")
-    p.add_argument("--solvers", nargs="+", default=["ipopt", "rti"], help="MPC solvers")
+    p = Parser(prog="mwnav bench mission", description=__doc__)
+    p.add_argument(
+        "--worlds",
+        type=int_range(1, 10_000),
+        default=5,
+        help="random worlds per solver (default 5)",
+    )
+    p.add_argument(
+        "--seed", type=int_range(0, 2**32 - 1), default=0, help="first world seed (default 0)"
+    )
+    p.add_argument(
+        "--solvers", nargs="+", choices=SOLVERS, default=["ipopt", "rti"], help="MPC solvers"
+    )
     args = p.parse_args(argv)
 
     from mwnav.mission import simulate

@@ -11,7 +11,6 @@ same problem from the 5th tick on (the RTI needs a few ticks to catch up after a
 
 from __future__ import annotations
 
-import argparse
 import os
 import shutil
 import time
@@ -19,6 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from mwnav.cli_checks import Parser, int_range
 from mwnav.mpc import MPC, MPCConfig
 from mwnav.robot import step
 
@@ -98,10 +98,16 @@ def measure(config: MPCConfig, problems: list, reference: np.ndarray, repeats: i
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="mwnav bench mpc", description=__doc__.splitlines()[0])
-    parser.add_argument("--horizons", type=int, nargs="+", default=[10, 20, 40])
-    parser.add_argument("--ticks", type=int, default=80, help="control ticks per sequence")
-    parser.add_argument("--repeats", type=int, default=3, help="replays of each sequence")
+    parser = Parser(prog="mwnav bench mpc", description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--horizons", type=int_range(1, 200), nargs="+", default=[10, 20, 40], help="N, 1-200"
+    )
+    parser.add_argument(
+        "--ticks", type=int_range(1, 100_000), default=80, help="control ticks per sequence"
+    )
+    parser.add_argument(
+        "--repeats", type=int_range(1, 1000), default=3, help="replays of each sequence"
+    )
     parser.add_argument("--no-jit", action="store_true", help="skip the compiled fatrop row")
     args = parser.parse_args(argv)
     jit = not args.no_jit and bool(shutil.which("gcc") or shutil.which("cc"))

@@ -21,6 +21,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
+from mwnav.cli_checks import float_range, int_range, one_line_errors, output_dir, prepare_outputs
 from mwnav.experiments.report import write_csv
 from mwnav.experiments.runner import RunReport, Scalar, Task, run_tasks
 
@@ -39,6 +40,8 @@ __all__ = [
 ]
 
 GAMMAS = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)  # the gammas of Fig. 6 and Fig. 7 by default
+MAX_WORLDS, MAX_REPEATS, MAX_JOBS = 100_000, 10_000, 512  # sanity bounds on counts
+MAX_TOUR = 20  # tour points: the probabilistic sampler's ranks fit uint64 up to 20!
 
 
 def add_run_arguments(
@@ -46,17 +49,25 @@ def add_run_arguments(
 ) -> argparse.ArgumentParser:
     """Add the options every experiment shares: worlds, seed, jobs, scheduler, out."""
     parser.add_argument(
-        "--worlds", type=int, default=worlds, help=f"random worlds (default {worlds})"
+        "--worlds",
+        type=int_range(1, MAX_WORLDS),
+        default=worlds,
+        help=f"random worlds (default {worlds})",
     )
     parser.add_argument(
-        "--seed", type=int, default=0, help="first world seed (worlds are S, S+1, ...)"
+        "--seed",
+        type=int_range(0, 2**32 - 1),
+        default=0,
+        help="first world seed (worlds are S, S+1, ...)",
     )
-    parser.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
+    parser.add_argument(
+        "--jobs", type=int_range(1, MAX_JOBS), default=1, help="local worker processes (default 1)"
+    )
     parser.add_argument(
         "--scheduler", help="run on a Dask cluster at this address (tcp://host:port)"
     )
     parser.add_argument(
-        "--out", type=Path, default=Path(out), help=f"output folder (default {out})"
+        "--out", type=output_dir, default=Path(out), help=f"output folder (default {out})"
     )
     return parser
 
@@ -65,10 +76,10 @@ def add_waypoints_argument(parser: argparse.ArgumentParser) -> None:
     """``--waypoints``: the numbers of tour points N of the ordering experiments."""
     parser.add_argument(
         "--waypoints",
-        type=int,
+        type=int_range(3, MAX_TOUR),
         nargs="+",
         default=[8, 9, 10, 11, 12],
-        help="numbers of waypoints N, start and goal included (default 8-12)",
+        help=f"numbers of waypoints N, start and goal included, 3-{MAX_TOUR} (default 8-12)",
     )
 
 
@@ -88,34 +99,61 @@ def add_sweep_arguments(
 ) -> None:
     """The options of a sweep over N and gamma (Fig. 6 and 7): waypoints, gammas, repeats, cost."""
     add_waypoints_argument(parser)
-    parser.add_argument("--gammas", type=float, nargs="+", default=list(GAMMAS), help=gammas_help)
-    parser.add_argument("--repeats", type=int, default=repeats, help=repeats_help)
+    parser.add_argument(
+        "--gammas", type=float_range(1.0), nargs="+", default=list(GAMMAS), help=gammas_help
+    )
+    parser.add_argument(
+        "--repeats", type=int_range(1, MAX_REPEATS), default=repeats, help=repeats_help
+    )
     add_cost_argument(parser)
 
 
 def check_run_arguments(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
-    """Reject bad shared options with argparse's usage message (exit code 2)."""
-    if args.worlds < 1:
-        parser.error(f"--worlds must be >= 1, got {args.worlds}")
-    if args.seed < 0:
-        parser.error(f"--seed must be >= 0, got {args.seed}")
-    if args.jobs < 1:
-        parser.error(f"--jobs must be >= 1, got {args.jobs}")
+    """Reject bad options with one line and exit code 2, also those an experiment adds untyped.
+
+    The shared options are checked by their ``type=`` already; this catches ``--gamma``,
+    ``--max-time``, ``--method`` and ``--solver`` as an experiment may declare them.
+    """
+    checks = {
+        "gamma": float_range(1.0),
+        "max_time": float_range(0.0, 3600.0, open_lo=True),
+        "repeats": int_range(1, MAX_REPEATS),
+    }
+    for name, check in checks.items():
+        value = getattr(args, name, None)
+        if value is not None and not isinstance(value, list):
+            try:
+                check(str(value))
+            except argparse.ArgumentTypeError as err:
+                parser.error(f"argument --{name.replace('_', '-')}: {err}")
+    from mwnav.mpc.config import SOLVERS
+    from mwnav.ordering import METHODS
+
+    for name, allowed in (("method", METHODS), ("solver", SOLVERS)):
+        value = getattr(args, name, None)
+        if value is not None and value not in allowed:
+            parser.error(f"argument --{name}: must be one of {', '.join(allowed)}, got {value!r}")
 
 
 def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argparse.Namespace:
-    """Parse ``argv`` (default ``sys.argv[1:]``) and check the shared options.
+    """Parse ``argv`` (default ``sys.argv[1:]``), check it, and create the ``--out`` folder.
+
+    Errors are one line with exit code 2 (:func:`mwnav.cli_checks.one_line_errors`), before any
+    task runs.
 
     Examples
     --------
     >>> from mwnav.experiments import table2
     >>> from mwnav.experiments.command import parse_args, world_seeds
-    >>> args = parse_args(table2.build_parser(), ["--worlds", "3", "--seed", "5"])
+    >>> args = parse_args(table2.build_parser(), ["--worlds", "3", "--seed", "5", "--out", "/tmp"])
     >>> list(world_seeds(args)), args.jobs
     ([5, 6, 7], 1)
     """
+    one_line_errors(parser)
     args = parser.parse_args(argv)
     check_run_arguments(args, parser)
+    if getattr(args, "out", None) is not None:
+        prepare_outputs({"--out": Path(args.out)}, folders=["--out"])
     return args
 
 
@@ -130,6 +168,7 @@ def sweep_tasks(
     gamma = 1 (the whole space, the reference) and returns ``make_tasks(waypoints, seeds, *,
     gammas, repeats, cost)`` with the Ns and the gammas sorted.
     """
+    one_line_errors(parser)
     if min(args.gammas) < 1 or args.repeats < 1 or min(args.waypoints) < 3:
         parser.error("--gammas must be >= 1, --repeats >= 1 and every --waypoints >= 3")
     return make_tasks(
