@@ -13,7 +13,7 @@ from mwnav.navigator import NavigatorConfig
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"tracking": "points"}, "tracking must be 'path' or 'point', got 'points'"),
+        ({"tracking": "points"}, "NavigatorConfig.tracking must be .*'points'"),
         ({"point_radius": -0.1}, "NavigatorConfig.point_radius must be >= 0 metres, got -0.1"),
     ],
 )
