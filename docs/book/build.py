@@ -208,7 +208,7 @@ def build(
 
 def table(runs: list[NotebookRun], *, render_s: float, total_s: float, test_mode: bool) -> str:
     """A markdown table of the build's times."""
-    mode = "MWNAV_TEST_MODE=1" if test_mode else "full (MWNAV_TEST_MODE unset)"
+    mode = "MWNAV_TEST_MODE=1" if test_mode else "MWNAV_TEST_MODE unset: full lessons"
     lines = [
         f"| notebook ({mode}) | code cells | failed cells | panels frozen | execute s |",
         "|---|---|---|---|---|",
