@@ -230,6 +230,27 @@ def test_wrong_shapes_and_negative_weights_are_rejected():
         mpc.solve(np.zeros(3), straight(), u_ref(), weights=(1, 1, 1, -1, 1))
 
 
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        ({"x0": "abc"}, r"x0 must be an array of numbers of shape \(3,\), got a str"),
+        ({"x0": None}, r"x0 must have shape \(3,\), got \(\)"),
+        ({"x_ref": [[0, 0, 0], [1, 2]]}, r"x_ref must be an array of numbers of shape \(12, 3\)"),
+        ({"u_ref": np.zeros((N, 3))}, r"u_ref must have shape \(12, 2\), got \(12, 3\)"),
+        ({"weights": (1, 1, 1)}, r"weights must have shape \(5,\), got \(3,\)"),
+        ({"x_ref": np.full((N, 3), -np.inf)}, r"x_ref contains NaN or infinite values"),
+    ],
+)
+def test_bad_arguments_name_the_argument_and_leave_the_plan(arguments, message):
+    mpc = MPC(MPCConfig(horizon=N))
+    good = {"x0": np.zeros(3), "x_ref": straight(), "u_ref": u_ref(), "weights": None}
+    first = mpc.solve(**good)
+    with pytest.raises(ValueError, match=message):
+        mpc.solve(**{**good, **arguments})
+    again = mpc.solve(**good)  # the refused call changed nothing: still a warm start
+    assert again.success and again.iterations <= first.iterations
+
+
 def test_point_tracking_repeats_one_reference():
     mpc = MPC(MPCConfig(horizon=N))
     goal = np.array([1.0, 0.0, 0.0])

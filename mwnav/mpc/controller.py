@@ -21,6 +21,7 @@ detected from the stage-wise order of variables and constraints) and ``"rti"``
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -70,6 +71,7 @@ class MPC:
         if self.v_bounds[0] >= self.v_bounds[1] or self.w_bounds[0] >= self.w_bounds[1]:
             raise ValueError("MPCConfig.v_bounds/w_bounds leave no speed within the robot's limits")
         self.n_builds = 0
+        self._default_weights = np.array(self.config.weights, dtype=float)
         self._build()
         self.reset()
 
@@ -156,11 +158,50 @@ class MPC:
         self._z: np.ndarray | None = None  # the decision vector of the last plan
 
     def _parameters(self, x0: Any, x_ref: Any, u_ref: Any, weights: Any) -> np.ndarray:
-        """``P = [x0, x_ref, u_ref, weights]`` after checking shapes, finiteness and signs."""
+        """``P = [x0, x_ref, u_ref, weights]`` after checking shapes, finiteness and signs.
+
+        This runs every tick, so the common case (arrays of the right shapes, finite, default
+        or non-negative weights) takes one concatenation and one sum; anything else goes through
+        :meth:`_checked_parameters`, which broadcasts single rows and names what is wrong.
+        """
+        N = self.horizon
+        try:
+            a, b, c = np.asarray(x0, dtype=float), np.asarray(x_ref), np.asarray(u_ref)
+            d = self._default_weights if weights is None else np.asarray(weights, dtype=float)
+        except (TypeError, ValueError):  # not numbers: the slow path names the argument
+            return self._checked_parameters(x0, x_ref, u_ref, weights)
+        if (
+            a.shape == (NX,)
+            and b.shape == (N, NX)
+            and c.shape == (N, NU)
+            and d.shape == (NW,)
+            and b.dtype.kind in "fi"
+            and c.dtype.kind in "fi"
+        ):
+            p = np.concatenate((a, b.ravel(), c.ravel(), d))
+            # A finite sum means every entry is finite (NaN and inf propagate); a sum that
+            # overflows takes the slow path, which checks entry by entry.
+            if math.isfinite(p.sum()) and (weights is None or d.min() >= 0):
+                return p
+        return self._checked_parameters(x0, x_ref, u_ref, weights)
+
+    def _checked_parameters(self, x0: Any, x_ref: Any, u_ref: Any, weights: Any) -> np.ndarray:
         N, names = self.horizon, ("x0", "x_ref", "u_ref", "weights")
         weights = self.config.weights if weights is None else weights
-        parts = [np.asarray(v, dtype=float) for v in (x0, x_ref, u_ref, weights)]
-        for i, shape in enumerate(((NX,), (N, NX), (N, NU), (NW,))):
+        shapes = ((NX,), (N, NX), (N, NU), (NW,))
+        try:
+            parts = [np.asarray(v, dtype=float) for v in (x0, x_ref, u_ref, weights)]
+        except (TypeError, ValueError):  # text, None, ragged lists: name the argument (rarely run)
+            for name, v, shape in zip(names, (x0, x_ref, u_ref, weights), shapes, strict=True):
+                try:
+                    np.asarray(v, dtype=float)
+                except (TypeError, ValueError):
+                    kind = type(v).__name__
+                    raise ValueError(
+                        f"{name} must be an array of numbers of shape {shape}, got a {kind}"
+                    ) from None
+            raise
+        for i, shape in enumerate(shapes):
             if len(shape) == 2 and parts[i].shape in ((shape[1],), (1, shape[1])):
                 parts[i] = np.broadcast_to(parts[i].reshape(1, -1), shape)  # one row per stage
             if parts[i].shape != shape:
@@ -168,7 +209,7 @@ class MPC:
         p = np.concatenate([a.ravel() for a in parts])
         if not np.isfinite(p).all():  # one check; find the culprit only when it fails
             bad = next(n for n, a in zip(names, parts, strict=True) if not np.isfinite(a).all())
-            raise ValueError(f"{bad} contains NaN or infinite values")
+            raise ValueError(f"{bad} contains NaN or infinite values: give finite numbers")
         if (p[-NW:] < 0).any():
             raise ValueError(f"weights must be non-negative, got {p[-NW:].tolist()}")
         return p
