@@ -14,11 +14,14 @@ CasADi or pymunk, and keeps the contract every command shares:
 
 from __future__ import annotations
 
+import argparse
+import contextlib
 import importlib
 import sys
 import traceback
+from collections.abc import Iterator
 
-from mwnav.cli_checks import EXIT_CODES, UsageError, fail
+from mwnav.cli_checks import EXIT_CODES, Parser, UsageError, fail
 
 COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("mwnav.run_cli", "one mission in an unknown world: metrics, --png, --html, --json"),
@@ -49,11 +52,27 @@ def _split_debug(argv: list[str]) -> tuple[list[str], bool]:
     return kept, len(kept) != len(argv)
 
 
+@contextlib.contextmanager
+def _one_line_argparse_errors() -> Iterator[None]:
+    """Every ArgumentParser's errors one line while a command runs, restored afterwards.
+
+    Commands should build :class:`mwnav.cli_checks.Parser`; this keeps the contract for one that
+    builds a plain ``argparse.ArgumentParser`` (or a helper library's) all the same.
+    """
+    saved = argparse.ArgumentParser.error
+    argparse.ArgumentParser.error = Parser.error  # type: ignore[method-assign]
+    try:
+        yield
+    finally:
+        argparse.ArgumentParser.error = saved  # type: ignore[method-assign]
+
+
 def _run(name: str, argv: list[str], debug: bool) -> int:
     prog = f"mwnav {name}"
     try:
         module = importlib.import_module(COMMANDS[name][0])
-        code = module.main(argv)
+        with _one_line_argparse_errors():
+            code = module.main(argv)
     except SystemExit as exit_:  # argparse: --help (0) or a usage error (2, already printed)
         code = exit_.code
         return code if isinstance(code, int) else (0 if code is None else fail(prog, code))
