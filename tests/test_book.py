@@ -177,7 +177,9 @@ def site(tmp_path_factory) -> Path:
     if prebuilt:
         return Path(prebuilt).resolve()
     out = tmp_path_factory.mktemp("book") / "book"
-    cmd = [sys.executable, str(BUILD_SCRIPT), "--out", str(out), "--test-mode"]
+    # --allow-errors: a failing notebook (the nbval tests report it) shows its traceback on its
+    # page, which the first browser test reports, and the site's other checks still run.
+    cmd = [sys.executable, str(BUILD_SCRIPT), "--out", str(out), "--test-mode", "--allow-errors"]
     run = subprocess.run(cmd, capture_output=True, text=True, timeout=1500, cwd=ROOT)
     assert run.returncode == 0, f"the site did not build:\n{run.stdout}\n{run.stderr[-4000:]}"
     print(run.stdout)
@@ -248,22 +250,30 @@ def test_every_lesson_and_tutorial_is_reachable_from_the_index_and_renders(site,
     assert len(expected) == 1 + 7 + 4
     missing = [p.relative_to(site) for p in expected if p.as_uri() not in linked]
     assert not missing, f"pages not linked from the index: {missing}"
+    problems = []  # every page is checked, then every problem is reported at once
     for path in expected:
         page = visit.open(path)
         page.wait_for_load_state("networkidle")
-        title = page.locator("article h1").first.inner_text()
-        assert title.strip(), f"{path.name} has no heading"
-        assert page.locator(".output.error, .output.traceback").count() == 0, path.name
+        name = str(path.relative_to(site))
+        stem = name.removesuffix(".html").replace("/", "_")
+        page.screenshot(path=str(ARTIFACTS / f"{stem}.png"))
+        if not page.locator("article h1").first.inner_text().strip():
+            problems.append(f"{name} has no heading")
+        errors = page.locator(".output.error, .output.traceback")
+        if errors.count():
+            problems.append(
+                f"{name}: {errors.count()} cell(s) failed:\n{errors.first.inner_text()}"
+            )
         sizes = page.eval_on_selector_all(
             "article img", "els => els.map(e => [e.currentSrc.slice(0, 80), e.naturalWidth])"
         )
         broken = [src for src, width in sizes if width == 0]
-        assert not broken, f"{path.name}: images that did not decode: {broken}"
-        if path.parent.name == "notebooks":  # every lesson has a picture
-            assert sizes, f"{path.name} shows no figure"
-        stem = f"{path.parent.name}_{path.stem}" if path.parent != site else path.stem
-        page.screenshot(path=str(ARTIFACTS / f"{stem}.png"))
+        if broken:
+            problems.append(f"{name}: images that did not decode: {broken}")
+        if path.parent.name == "notebooks" and not sizes:  # every lesson has a picture
+            problems.append(f"{name} shows no figure")
         page.close()
+    assert not problems, "\n".join(problems)
     assert not visit.remote, f"requests left file://: {sorted(set(visit.remote))}"
     assert not visit.failed, f"local files the pages asked for and did not find: {visit.failed}"
 

@@ -82,6 +82,7 @@ class NotebookRun:
     errors: int
 
 
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")  # the colours of IPython's tracebacks
 # A markdown image whose source is on the web, e.g. README's Binder badge.
 _REMOTE_IMAGE = re.compile(r"!\[([^\]]*)\]\((?:https?:)?//[^)\s]+\)")
 
@@ -161,8 +162,9 @@ def execute(path: Path, config: ExecutionConfig, repo: Path = REPO) -> NotebookR
     try:
         client.execute(env=kernel_env(test_mode=config.test_mode, repo=repo))
     except (CellExecutionError, CellTimeoutError) as err:
+        text = _ANSI.sub("", str(err))
         raise BookBuildError(
-            f"notebook {path.name} failed while building the site:\n{err}"
+            f"notebook {path.name} failed while building the site:\n{text}"
         ) from err
     seconds = time.perf_counter() - start
     panels = _widget_freezer()(nb)
@@ -250,7 +252,10 @@ def main(argv: list[str] | None = None) -> int:
     total = time.perf_counter() - start
     print(table(runs, render_s=render_s, total_s=total, test_mode=args.test_mode))
     print(f"\nsite: {args.out.resolve() / 'index.html'}")
-    return 1 if any(r.errors for r in runs) else 0
+    failed = [r.name for r in runs if r.errors]
+    if failed:  # only with --allow-errors: the site is built, the failures are on its pages
+        print(f"cells failed in {', '.join(failed)}; their tracebacks are on the pages")
+    return 0
 
 
 if __name__ == "__main__":
