@@ -232,3 +232,50 @@ def test_task_hides_obstacles_and_with_obstacles_copies():
     assert other.waypoints == world.waypoints
     with pytest.raises(InvalidWorld, match=r"waypoints\[0\] \(1, 1\) is on an obstacle"):
         world.with_obstacles([(1, 1)])
+
+
+def test_check_fits_names_cell_size_and_the_robots_diameter():
+    from mwnav.robot import DiffDrive
+    from mwnav.world import check_fits
+
+    narrow = GridWorld(4, (0, 0), (3, 3), [(1, 2)], cell_size=0.5)
+    with pytest.raises(InvalidWorld, match=r"cell_size 0\.5 m .* \(diameter 0\.54 m\)"):
+        check_fits(narrow, DiffDrive())
+    with pytest.raises(InvalidWorld, match=r"cell_size 0\.5 m .* \(diameter 0\.54 m\)"):
+        check_fits(narrow.task(), DiffDrive())
+    check_fits(GridWorld(4, (0, 0), (3, 3), [], cell_size=0.54), DiffDrive())  # exactly fits
+    with pytest.raises(InvalidWorld, match=r"diameter 1\.2 m"):
+        check_fits(GridWorld(4, (0, 0), (3, 3), []), DiffDrive(diameter=1.2))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"max_time": 0}, ValueError, r"max_time must be finite and > 0 seconds, got 0"),
+        ({"max_time": -1.0}, ValueError, r"max_time must be finite and > 0 seconds, got -1\.0"),
+        ({"max_time": float("nan")}, ValueError, r"max_time .* got nan"),
+        ({"max_time": float("inf")}, ValueError, r"max_time .* got inf"),
+        ({"max_time": "60"}, TypeError, r"max_time must be a number of seconds, got str"),
+        ({"max_time": None}, TypeError, r"max_time must be a number of seconds, got NoneType"),
+    ],
+)
+def test_simulate_checks_max_time_before_building_anything(kwargs, error, message):
+    from mwnav.mission import simulate
+
+    with pytest.raises(error, match=message):
+        simulate(GridWorld.random(0), **kwargs)
+
+
+def test_simulate_refuses_cells_narrower_than_the_robot():
+    from mwnav.mission import simulate
+
+    with pytest.raises(InvalidWorld, match=r"cell_size 0\.5 m is narrower than the robot"):
+        simulate(GridWorld(6, (0, 0), (5, 5), [(2, 2)], cell_size=0.5), max_time=5.0)
+
+
+def test_random_refuses_sizes_beyond_the_limit_at_once():
+    with pytest.raises(ValueError, match=r"size must be an int from 2 to 200, got 1000000$"):
+        GridWorld.random(0, size=10**6)
+    with pytest.raises(ValueError, match=r"size must be an int from 2 to 200, got an int of about"):
+        GridWorld.random(0, size=10**5000)
+    assert GridWorld.random(0, size=200, n_waypoints=3, n_obstacles=100).size == 200
