@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from mwnav.adaptive import WeightSchedule
+from mwnav.adaptive import WeightSchedule, YawHoldSchedule
 from mwnav.estimation import EstimatorConfig
 from mwnav.mapping import MapConfig
 from mwnav.paths import PathConfig
@@ -42,8 +42,9 @@ class NavigatorConfig:
         follow the map, so every map change replans.
     path, map : PathConfig, MapConfig
         Reference-path and known-map settings.
-    schedule : WeightSchedule
-        The adaptive weight schedule (used when ``Features.adaptive_weights`` is on).
+    schedule : WeightSchedule or YawHoldSchedule
+        The adaptive weight schedule (used when ``Features.adaptive_weights`` is on);
+        :class:`~mwnav.adaptive.YawHoldSchedule` is the authors' scheme.
     estimation : {"ekf", "raw"}
         "ekf": an extended Kalman filter over odometry, GPS and IMU (:mod:`mwnav.estimation`).
         "raw": the paper's use of the sensors, the GPS position and IMU yaw as they come
@@ -82,6 +83,13 @@ class NavigatorConfig:
         (a state to stop in), so the robot slows at every point.
     point_radius : float
         Point tracking: a path point closer than this to the robot (m) is taken as passed.
+    replan : {"on_change", "every_tick"}
+        When to choose the target and plan its path again: when a waypoint is reached or the
+        map changes what matters (default), or on every tick as the authors' code does (the
+        current reference path is kept while the new plan is the route it is already on).
+    reach_yaw_tolerance : float or None
+        With a value, a waypoint also needs the robot's yaw within this many radians of the
+        path's yaw where it is (the authors' code: 0.16 in x, y and yaw); None: position only.
     """
 
     reach_tolerance: float = 0.25
@@ -89,7 +97,7 @@ class NavigatorConfig:
     ordering_cost: str = "path"
     path: PathConfig = field(default_factory=PathConfig)
     map: MapConfig = field(default_factory=MapConfig)
-    schedule: WeightSchedule = field(default_factory=WeightSchedule)
+    schedule: WeightSchedule | YawHoldSchedule = field(default_factory=WeightSchedule)
     estimation: str = "ekf"
     estimator: EstimatorConfig | None = None
     stuck_time: float = 6.0
@@ -104,6 +112,8 @@ class NavigatorConfig:
     resample_window: bool = True
     tracking: str = "path"
     point_radius: float = 0.05
+    replan: str = "on_change"
+    reach_yaw_tolerance: float | None = None
 
     def __post_init__(self) -> None:
         positive = (
@@ -122,6 +132,7 @@ class NavigatorConfig:
             "ordering_cost": ORDERING_COSTS,
             "estimation": ("ekf", "raw"),
             "tracking": ("path", "point"),
+            "replan": ("on_change", "every_tick"),
         }
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
@@ -137,10 +148,21 @@ class NavigatorConfig:
             raise ValueError(
                 f"NavigatorConfig.point_radius must be >= 0 metres, got {self.point_radius!r}"
             )
-        kinds = {"path": PathConfig, "map": MapConfig, "schedule": WeightSchedule}
+        yaw_tol = self.reach_yaw_tolerance
+        if yaw_tol is not None and not (_number(yaw_tol) and 0 < yaw_tol < math.inf):
+            raise ValueError(
+                f"NavigatorConfig.reach_yaw_tolerance must be a positive number or None, "
+                f"got {yaw_tol!r}"
+            )
+        kinds = {
+            "path": (PathConfig,),
+            "map": (MapConfig,),
+            "schedule": (WeightSchedule, YawHoldSchedule),
+        }
         for name, kind in kinds.items():
             if not isinstance(getattr(self, name), kind):
-                raise TypeError(f"NavigatorConfig.{name} must be a {kind.__name__}")
+                names = " or ".join(k.__name__ for k in kind)
+                raise TypeError(f"NavigatorConfig.{name} must be a {names}")
         if self.estimator is not None and not isinstance(self.estimator, EstimatorConfig):
             raise TypeError("NavigatorConfig.estimator must be an EstimatorConfig or None")
 

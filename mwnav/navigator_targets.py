@@ -32,6 +32,7 @@ __all__ = ["TargetPlanner"]
 # Ordering costs of targets the known map cannot reach yet (a suspect goal): large, not inf,
 # so that the ordering still ranks the reachable waypoints by their own costs.
 _FAR = 1e9
+_EVERY_TICK = "every tick"  # the replan reason of NavigatorConfig(replan="every_tick")
 
 
 class TargetPlanner:
@@ -95,7 +96,11 @@ class TargetPlanner:
         elif self._inspecting is not None and self._inspection_over(pose, t):
             why = "looked"
         if why is None:
-            return False
+            if self.config.replan != "every_tick" or self._inspecting is not None:
+                return False
+            before = self.path  # the authors' code plans again on every tick
+            self.replan(robot_cell, pose, t, reason=_EVERY_TICK)
+            return self.path is not before
         self._replan_next = False
         self.replan(robot_cell, pose, t, reason=why)
         return True
@@ -123,6 +128,8 @@ class TargetPlanner:
         """Mark every remaining waypoint (the goal only when it is the last) within tolerance."""
         reached = False
         tol = self.config.reach_tolerance
+        if not self._yaw_reached(pose):
+            return False
         for cell in list(self.remaining):
             if math.dist(pose[:2], self.task.center(cell)) < tol:
                 self.remaining.remove(cell)
@@ -136,6 +143,14 @@ class TargetPlanner:
             self.done, self.path = True, None
             reached = True
         return reached
+
+    def _yaw_reached(self, pose: np.ndarray) -> bool:
+        """The reached rule's yaw part (``reach_yaw_tolerance``): facing the path's way there."""
+        tol = self.config.reach_yaw_tolerance
+        if tol is None or self.path is None:
+            return True
+        k = int(self.path.tree.query(pose[:2])[1])
+        return abs(float(wrap_to_pi(pose[2] - self.path.yaw[k]))) < tol
 
     def _path_cut(self, blocked: set[Cell]) -> bool:
         # With straight-line ordering costs we keep the target until it is reached or a new
@@ -225,12 +240,20 @@ class TargetPlanner:
         scale = 1.0 if kind == "path" else 1.0 / self.known_map.cell_size
         return lambda a, b: min(metres(a, b) * scale, _FAR)
 
+    def _on_route(self, target: Cell, cells: list[Cell]) -> bool:
+        if self.path is None or target != self.target:
+            return False
+        cells = [tuple(c) for c in cells]
+        return list(self.path.cells[len(self.path.cells) - len(cells) :]) == cells
+
     def _hop_distance(self, a: Cell, b: Cell) -> float:
         return self.known_map.path_cost()(a, b)
 
     def _plan_path(self, robot_cell: Cell, target: Cell, pose: np.ndarray, reason: str) -> None:
-        self.target = target
         cells = self.known_map.shortest_path(robot_cell, target)
+        if reason == _EVERY_TICK and self._on_route(target, cells):
+            return  # the new plan is the route the robot is on: keep tracking its path
+        self.target = target
         self.path = build_reference_path(
             cells,
             cell_size=self.task.cell_size,

@@ -192,3 +192,24 @@ def test_fig7_counts_the_sample_probabilistic_examines():
         assert examined == result.examined
         assert best == pytest.approx(result.cost, abs=1e-9)
         assert (hits > 0) == (abs(result.cost - optimum) <= 1e-9)
+
+
+def test_table1_profiles_pick_method_and_settings():
+    from mwnav.experiments.profiles import mission_setup
+
+    default = table1.make_tasks([0], profile="default")
+    paper_tasks = table1.make_tasks([0], profile="paper")
+    assert {t.param("method") for t in default} == {"auto"}
+    assert {t.param("method") for t in paper_tasks} == {"greedy"}
+    assert {t.param("profile") for t in paper_tasks} == {"paper"} and len(paper_tasks) == 8
+    assert table1.make_tasks([0], profile="paper", method="exact")[0].param("method") == "exact"
+    config, mpc, method = mission_setup("paper")
+    nav = config.navigator
+    assert (method, nav.reach_tolerance, nav.ordering_cost) == ("greedy", 0.16, "hops")
+    assert (nav.replan, nav.reach_yaw_tolerance, nav.estimation) == ("every_tick", 0.16, "raw")
+    assert nav.path.resolution == 3 and nav.path.straight_resolution == 1
+    assert mpc.Q[0] == pytest.approx(10.0) and mpc.R[0] > mpc.R[1]  # rv = 20 r^-2 > rw
+    with pytest.raises(ValueError, match="unknown profile 'fast'"):
+        mission_setup("fast")
+    with pytest.raises(ValueError, match="unknown profile 'fast'"):
+        table1.make_tasks([0], profile="fast")

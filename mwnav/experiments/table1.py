@@ -6,6 +6,12 @@ paper worlds (``GridWorld.random(seed)``: 10 waypoints, 25-35 obstacles, start (
 (RMS cross-track error, linear and angular jerk by eq. 15-16 as printed, traversal time) beside
 the paper's, plus what the paper leaves out: the jerks in true units (m/s^3, rad/s^3),
 collisions, the success rate and the control frequency of the whole stack.
+
+``--profile paper`` runs the authors' choices instead of mwnav's defaults (greedy ordering by
+path length, replanning every tick, their reached rule, weights and resolution:
+:mod:`mwnav.experiments.profiles`), and every row also carries the metrics as the paper most
+likely computed them: the distance to the nearest reference point and eq. 15-16 on the commanded
+velocities (:mod:`mwnav.metrics`).
 """
 
 from __future__ import annotations
@@ -14,12 +20,14 @@ import argparse
 import itertools
 import time
 from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from mwnav.experiments import paper
 from mwnav.experiments.command import add_run_arguments, parse_args, run_experiment, world_seeds
+from mwnav.experiments.profiles import PROFILES, mission_setup
 from mwnav.experiments.report import markdown_report, saved_figure
 from mwnav.experiments.runner import Task
 
@@ -38,6 +46,9 @@ _MEANS = (
     "traversal_time",
     "control_hz",
     "realtime_factor",
+    "cte_rms_points",
+    "jerk_linear_cmd",
+    "jerk_angular_cmd",
 )
 
 
@@ -59,17 +70,17 @@ def _features(task: Task):
 def run_task(task: Task) -> dict:
     """One mission: a world, a feature combination; the metrics as a flat row."""
     from mwnav.mission import simulate
-    from mwnav.mpc import MPCConfig
     from mwnav.world import GridWorld
 
     world = GridWorld.random(task.world_seed)
-    mpc = MPCConfig(solver=str(task.param("solver")))
+    config, mpc, _ = mission_setup(str(task.param("profile")), solver=str(task.param("solver")))
     tic = time.perf_counter()
     result = simulate(
         world,
         features=_features(task),
         method=str(task.param("method")),
         mpc=mpc,
+        config=config,
         seed=task.world_seed,
         max_time=float(task.param("max_time")),
     )
@@ -87,10 +98,18 @@ def run_task(task: Task) -> dict:
 
 
 def make_tasks(
-    seeds: Sequence[int], *, method: str = "exact", max_time: float = 600.0, solver: str = "ipopt"
+    seeds: Sequence[int],
+    *,
+    method: str | None = None,
+    max_time: float = 600.0,
+    solver: str = "ipopt",
+    profile: str = "default",
 ) -> list[Task]:
     """The 8 combinations on each world (the mission's seed is the world's, so every combination
-    meets the same world and the same sensor noise)."""
+    meets the same world and the same sensor noise). ``method`` None: the profile's."""
+    if profile not in PROFILES:
+        raise ValueError(f"unknown profile {profile!r}: choose one of {PROFILES}")
+    method = method or {"default": "auto", "paper": "greedy"}[profile]
     return [
         Task.make(
             EXPERIMENT,
@@ -101,6 +120,7 @@ def make_tasks(
             adaptive_weights=aw,
             method=method,
             max_time=float(max_time),
+            profile=profile,
         )
         for ar, tc, aw in COMBINATIONS
         for seed in seeds
@@ -142,7 +162,7 @@ def check(table: Sequence[dict]) -> tuple[bool, str]:
     )
 
 
-def markdown(table: Sequence[dict], *, note: str = "") -> str:
+def markdown(table: Sequence[dict], *, note: str = "", profile: str = "default") -> str:
     """Table I with the paper's values beside ours, the extra columns, and the check line."""
     mark = {True: "✓", False: "×"}
     header = [
@@ -159,6 +179,9 @@ def markdown(table: Sequence[dict], *, note: str = "") -> str:
         "(paper)",
         "J_lin m/s³",
         "J_ang rad/s³",
+        "CTE to points m",
+        "J_lin cmd",
+        "J_ang cmd",
         "collisions (missions)",
         "success %",
         "control Hz",
@@ -180,6 +203,9 @@ def markdown(table: Sequence[dict], *, note: str = "") -> str:
                 f"{p.traversal_time:g}",
                 f"{r['jerk_linear_true']:.2f}",
                 f"{r['jerk_angular_true']:.2f}",
+                f"{r['cte_rms_points']:.3f}",
+                f"{r['jerk_linear_cmd']:.4f}",
+                f"{r['jerk_angular_cmd']:.4f}",
                 f"{r['collisions']} ({r['missions_with_collision']})",
                 f"{r['success_pct']:.0f}",
                 f"{r['control_hz']:.0f}",
@@ -193,6 +219,16 @@ def markdown(table: Sequence[dict], *, note: str = "") -> str:
         "of v and w per tick), to compare with the paper's columns; J m/s³, rad/s³: the "
         "dimensionally correct mean absolute second derivative. The two differ by dT² and "
         "depend on the control period, so neither compares across simulators in absolute terms.",
+        "CTE to points, J cmd: the paper's likely readings (the distance to the nearest "
+        "reference point, which adds the along-track gap between points; eq. 15-16 on the "
+        "commanded v and w).",
+        "Profile: "
+        + (
+            "the authors' choices (`--profile paper`: greedy by path length, replanning every "
+            "tick, reached within 0.16 m and 0.16 rad, their weights in SI, their resolution)."
+            if profile == "paper"
+            else "mwnav's default navigator (`--profile default`)."
+        ),
         "Traversal time is the mean over all missions (a mission that times out counts its "
         "max time); success: every reachable waypoint and the goal reached with no collision.",
         f"Paper: Webots with a TIAGo Base on an {paper.MACHINE}; ours: a pymunk stand-in with "
@@ -229,7 +265,17 @@ def plot(table: Sequence[dict], path: Path) -> Path:
 def build_parser() -> argparse.ArgumentParser:
     """The options of ``mwnav table1``."""
     p = argparse.ArgumentParser(prog="mwnav table1", description=__doc__.split("\n")[0])
-    p.add_argument("--method", default="exact", help="next-waypoint method (default exact)")
+    p.add_argument(
+        "--profile",
+        choices=PROFILES,
+        default="default",
+        help="mwnav's navigator (default) or the authors' choices (paper)",
+    )
+    p.add_argument(
+        "--method",
+        default=None,
+        help="next-waypoint method (default: auto, mwnav's; greedy with --profile paper)",
+    )
     p.add_argument("--max-time", type=float, default=600.0, help="simulated seconds per mission")
     p.add_argument("--solver", default="ipopt", help="MPC solver: ipopt (the paper's), fatrop, rti")
     return add_run_arguments(p, worlds=10, out="results/table1")
@@ -242,8 +288,13 @@ def main(argv: list[str] | None = None) -> int:
     if not args.max_time > 0:
         parser.error(f"--max-time must be positive, got {args.max_time}")
     tasks = make_tasks(
-        list(world_seeds(args)), method=args.method, max_time=args.max_time, solver=args.solver
+        list(world_seeds(args)),
+        method=args.method,
+        max_time=args.max_time,
+        solver=args.solver,
+        profile=args.profile,
     )
+    markdown_of = partial(markdown, profile=args.profile)
     return run_experiment(
-        EXPERIMENT, args, argv, tasks, run_task, aggregate, markdown, plot, unit="missions"
+        EXPERIMENT, args, argv, tasks, run_task, aggregate, markdown_of, plot, unit="missions"
     )
