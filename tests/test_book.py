@@ -240,6 +240,19 @@ def _expected_pages(site: Path) -> list[Path]:
 
 
 @pytest.mark.browser
+def test_the_request_log_catches_a_page_that_asks_the_network(visit, tmp_path):
+    # The negative control of the checks below: a CDN script and image are caught, not fetched.
+    page = tmp_path / "remote.html"
+    page.write_text(
+        '<script src="https://cdn.jsdelivr.net/npm/x.js"></script>'
+        '<img src="http://example.org/a.png"><img src="missing.png">'
+    )
+    visit.open(page).wait_for_load_state("networkidle")
+    assert sorted(visit.remote) == ["http://example.org/a.png", "https://cdn.jsdelivr.net/npm/x.js"]
+    assert visit.failed == [(tmp_path / "missing.png").as_uri()]
+
+
+@pytest.mark.browser
 def test_every_lesson_and_tutorial_is_reachable_from_the_index_and_renders(site, visit):
     assert (site / ".nojekyll").is_file()  # GitHub Pages serves _static/ and _images/ then
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
@@ -302,4 +315,9 @@ def test_the_full_missions_animation_draws_offline(site, visit):
     assert image.shape[0] > 100 and image.shape[1] > 100, image.shape
     colours = len(np.unique((image * 255).astype(np.uint8).reshape(-1, 3), axis=0))
     assert image.std() > 0.05 and colours > 50, f"blank canvas: std {image.std():.3f}, {colours}"
+    page.wait_for_timeout(1500)  # the animation plays (it lasts up to 20 s, then loops)
+    later = ARTIFACTS / "06_animation_canvas_later.png"
+    canvas.screenshot(path=str(later))
+    moved = np.abs(imread(later)[..., :3].astype(float) - image).max(axis=-1) > 0.1
+    assert moved.sum() > 50, f"the animation did not move: {moved.sum()} pixels changed"
     assert not visit.remote, f"requests left file://: {visit.remote}"
