@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mwnav.paths import heading_change
+from mwnav.yaw import wrap_to_pi
 
 if TYPE_CHECKING:
     from mwnav.robot import DiffDrive
@@ -270,7 +271,7 @@ class AdaptiveWeights:
         if not (np.all(np.isfinite(window)) and np.all(np.isfinite(pose))):
             raise ValueError("x_ref_window and pose must be finite")
         s = self.schedule
-        yaw_error = abs((window[0, 2] - pose[2] + np.pi) % (2 * np.pi) - np.pi)
+        yaw_error = abs(float(wrap_to_pi(window[0, 2] - pose[2])))
         if isinstance(s, YawHoldSchedule):
             return self._switch(self._yaw_hold_mode(s, yaw_error))
         turning = heading_change(window[:, 2])

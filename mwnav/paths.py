@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
+from mwnav.interfaces import Cell
 from mwnav.windows import (
     heading_change,
     nearest_index,
@@ -39,7 +40,6 @@ __all__ = [
     "resample_window",
 ]
 
-Cell = tuple[int, int]
 _TWO_PI = 2.0 * math.pi
 
 

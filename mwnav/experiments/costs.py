@@ -21,11 +21,11 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from mwnav.interfaces import Cell
 from mwnav.world import GridWorld
 
 __all__ = ["COSTS", "grid_steps", "cost_matrix", "ordering_cost"]
 
-Cell = tuple[int, int]
 COSTS = ("euclidean", "manhattan", "hops")
 
 

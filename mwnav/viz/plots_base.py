@@ -17,9 +17,9 @@ from matplotlib.axes import Axes
 from matplotlib.colors import is_color_like
 from matplotlib.patches import Circle, Patch, Rectangle
 
-__all__ = ["FIG1", "Palette"]
+from mwnav.interfaces import Cell
 
-Cell = tuple[int, int]
+__all__ = ["FIG1", "Palette"]
 
 
 @dataclass(frozen=True)
