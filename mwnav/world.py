@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from mwnav.interfaces import Cell
 from mwnav.world_json import (
     InvalidWorld,
     Unparsed,
@@ -43,7 +44,6 @@ __all__ = [
     "check_fits",
 ]
 
-Cell = tuple[int, int]
 
 _JSON_KEYS = ("size", "start", "goal", "waypoints", "obstacles", "cell_size")
 
@@ -303,7 +303,9 @@ class GridWorld(_Grid):
         rng = np.random.default_rng(seed)
         start, goal = (0, 0), (size - 1, size - 1)
         cells = [(i, j) for i in range(size) for j in range(size) if (i, j) not in (start, goal)]
-        for _ in range(1000):
+        # Fewer draws above 63 x 63, so that an impossible request fails in seconds, not minutes.
+        draws = max(100, min(1000, 4_000_000 // (size * size)))
+        for _ in range(draws):
             count = int(rng.integers(lo, hi + 1))
             picks = rng.choice(len(cells), size=min(count, len(cells)), replace=False)
             obstacles = frozenset(cells[k] for k in picks)
@@ -314,7 +316,7 @@ class GridWorld(_Grid):
                 return cls(size, start, goal, [free[k] for k in chosen], obstacles)
         raise ValueError(
             f"no {size}x{size} world with {lo}-{hi} obstacles left {n_waypoints} waypoints and the "
-            "goal reachable in 1000 draws: use fewer obstacles"
+            f"goal reachable in {draws} draws: use fewer obstacles"
         )
 
     # --- JSON ----------------------------------------------------------------------------------
@@ -361,14 +363,9 @@ class GridWorld(_Grid):
 def check_fits(world: GridWorld | Task, robot: Any) -> None:
     """Refuse a world whose cells are narrower than ``robot`` (:class:`~mwnav.robot.DiffDrive`).
 
-    A path runs through cell centres, one cell wide between obstacles: with cells narrower than
-    the robot's base it touches the walls on every such corridor (a 0.5 m grid and the 0.54 m
-    base gave hundreds of contacts and a mission that never ended).
-
-    Raises
-    ------
-    InvalidWorld
-        Naming ``cell_size``, its value and the robot's diameter.
+    Paths run through cell centres, one cell wide between obstacles: in narrower cells the base
+    touches the walls in every such corridor (0.5 m cells: hundreds of contacts, no end). The
+    :class:`InvalidWorld` names ``cell_size``, its value and the robot's diameter.
 
     Examples
     --------
