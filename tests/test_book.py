@@ -18,6 +18,7 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from urllib.parse import unquote
 
 import numpy as np
 import pytest
@@ -289,6 +290,19 @@ def test_every_lesson_and_tutorial_is_reachable_from_the_index_and_renders(site,
     assert not problems, "\n".join(problems)
     assert not visit.remote, f"requests left file://: {sorted(set(visit.remote))}"
     assert not visit.failed, f"local files the pages asked for and did not find: {visit.failed}"
+
+
+@pytest.mark.browser
+def test_every_link_inside_the_site_resolves(site):
+    broken = []
+    for page in site.rglob("*.html"):
+        if "_static" in page.parts:  # the theme's template fragments, not pages
+            continue
+        for href in re.findall(r'href="([^"#?]+)', page.read_text(encoding="utf-8")):
+            if not re.match(r"^[a-z][a-z0-9+.-]*:", href):  # relative: a file of the site
+                if not (page.parent / unquote(href)).exists():
+                    broken.append(f"{page.relative_to(site)} -> {href}")
+    assert not broken, broken
 
 
 @pytest.mark.browser
