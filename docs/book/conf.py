@@ -61,7 +61,7 @@ def _mathjax_source() -> Path:
     return Path(spec.origin).parent / "static" / "mathjax"
 
 
-def _copy_mathjax(app, exc) -> None:
+def _copy_mathjax(app, exc: Exception | None) -> None:
     if exc is not None or app.builder.format != "html":
         return
     source, target = _mathjax_source(), Path(app.outdir) / "_static" / "mathjax"
@@ -74,6 +74,6 @@ def _copy_mathjax(app, exc) -> None:
             shutil.copy2(src, dst)
 
 
-def setup(app):
+def setup(app) -> None:
     _mathjax_source()  # fail at the start of a build, not after every page is written
     app.connect("build-finished", _copy_mathjax)
