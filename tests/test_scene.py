@@ -6,6 +6,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import math
 import re
 from pathlib import Path
 
@@ -164,6 +165,21 @@ def test_world_and_mission_html_and_writing_a_file(tmp_path):
     assert len(robot[0]["clip"]["tracks"][0]["keys"]) == 40
     assert '<div id="mwnav-legend">' in mission_html(fake_mission(), max_frames=5)
     assert '<div id="mwnav-legend">' not in mission_html(fake_mission(), max_frames=5, legend=False)
+
+
+def test_mission_animation_loops_unless_asked_to_play_once():
+    def options(**kwargs) -> dict:
+        rec = SceneRecorder()
+        draw_mission(rec.visualizer(), fake_mission(), max_frames=10, **kwargs)
+        (cmd,) = [c for c in rec.decoded() if c["type"] == "set_animation"]
+        return cmd["options"]
+
+    # A notebook shows the viewer long after it started: it must still be moving then.
+    assert options() == {"play": True, "repetitions": math.inf}
+    assert options(loop=False) == {"play": True, "repetitions": 1}
+    page = mission_html(fake_mission(), max_frames=5)
+    (last,) = [umsgpack.unpackb(c) for c in _commands_in(page)][-1:]
+    assert last["options"]["repetitions"] == math.inf  # survives packing into the page
 
 
 def test_show_html_embeds_the_page_in_an_escaped_srcdoc():

@@ -99,6 +99,29 @@ def test_corrective_turn_panel_hides_points_after_a_far_turn():
     _png(panel)
 
 
+def test_corrective_turn_robot_moves_with_every_slider_step():
+    panel = W.corrective_turn_panel(L_CELLS, horizon=20)
+    pictures = set()
+    for d in (1.0, 1.05, 1.1):  # between two path points (0.5 m apart)
+        panel.distance.value = d
+        robot = next(p for p in panel.fig.axes[0].patches if p.get_gid() == "robot")
+        assert math.isclose(robot.center[0], 0.5 + d) and robot.center[1] == 0.5
+        pictures.add(_png(panel))
+    assert len(pictures) == 3
+
+
+def test_panels_show_their_picture_at_natural_size_beside_the_label():
+    panel = W.yaw_dials_panel()
+    assert "mwnav-panel" in panel._dom_classes
+    body = panel.children[-1]
+    assert body.children == (panel.image, panel.label)
+    # A flex box would stretch the picture to the cell's width: it must keep its own.
+    assert panel.image.layout.align_self == "flex-start" and panel.image.layout.width == "auto"
+    assert body.layout.flex_flow == "row wrap"  # the label goes below on a narrow screen
+    primary = [w for w in panel.children if "mwnav-primary" in w._dom_classes]
+    assert primary == [panel.yaw_ref]
+
+
 # --- 04 --------------------------------------------------------------------------------------
 def test_shooting_panel_compares_both_transcriptions():
     config = mwnav.PathConfig(resolution=10)
@@ -161,18 +184,32 @@ def test_adaptive_panel_runs_what_its_controls_say():
     assert panel.config.Q == (20.0, 20.0, 2.0) and panel.config.R == (0.5, 0.2)
     first = panel.run()
     assert panel.result is first and panel.previous is None
-    assert "<b>none</b>, Q, R = (20.0, 20.0, 2.0, 0.5, 0.2)" in panel.label.value
+    assert "<b>no features</b>, Q, R = (20.0, 20.0, 2.0, 0.5, 0.2)" in panel.label.value
     panel.turn_correction.value = panel.adaptive_weights.value = True
     second = panel.run()
     assert panel.previous is first and panel.result is second
     assert panel.runs[-1][1] == mwnav.Features(False, True, True)
     assert "<b>TC+AW</b>, adaptive weight schedule" in panel.label.value
     assert f"{second.metrics.cte_rms:.3f} m" in panel.label.value
+    legend = panel.fig.axes[0].get_legend_handles_labels()[1]
+    assert any(t.startswith("current run: TC+AW;") for t in legend), legend
+    assert any(t.startswith("previous run: no features, Q 20/20/2, R 0.5/0.2;") for t in legend)
     lines = {line.get_gid(): line for line in panel.fig.axes[0].lines if line.get_gid()}
     np.testing.assert_allclose(lines["current"].get_xdata(), second.trajectory.x)
     np.testing.assert_allclose(lines["previous"].get_xdata(), first.trajectory.x)
     assert second.metrics.reached == [world.goal]
     _png(panel)
+
+
+def test_adaptive_panel_names_runs_that_differ_only_in_q_apart():
+    features = mwnav.Features(False, True, False)
+    config = mwnav.MPCConfig()
+    other = mwnav.MPCConfig(Q=(config.Q[0], config.Q[1], 2 * config.Q[2]))
+    from mwnav.viz.panels_control import _run_name
+
+    assert _run_name(features, config) != _run_name(features, other)
+    assert _run_name(mwnav.Features(False, False, False), config).startswith("no features, Q ")
+    assert _run_name(mwnav.Features(), other) == "AR+TC+AW"  # adaptive: Q and R are unused
 
 
 @pytest.mark.slow

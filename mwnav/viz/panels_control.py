@@ -14,7 +14,7 @@ import ipywidgets as widgets
 import numpy as np
 
 from mwnav.adaptive import Features
-from mwnav.mission import simulate
+from mwnav.mission import MissionConfig, simulate
 from mwnav.mpc import MPC, MPCConfig
 from mwnav.paths import nearest_index, reference_window
 from mwnav.robot import step
@@ -85,6 +85,7 @@ class ShootingPanel(_Panel):
         lo, hi, stride = horizons
         self.horizon = _slider("horizon N", config.horizon, lo, hi, stride, kind=widgets.IntSlider)
         super().__init__([self.horizon], figsize=(6.4, 4.4))
+        self._primary(self.horizon)
         self._cache: dict[tuple[str, int], ShootingStats] = {}
         self.stats: dict[str, ShootingStats] = {}
         self._observe(self.horizon)
@@ -176,6 +177,19 @@ def _metrics_html(result) -> str:
     return "<table>" + "".join(f"<tr><td>{k}</td><td>{v}</td></tr>" for k, v in rows) + "</table>"
 
 
+def _run_name(features: Features, config: MPCConfig) -> str:
+    """What a run was: its switches in words, and its fixed weights when they were used.
+
+    Two runs that differ only in Q or R get different names; "no features" cannot be misread as
+    "no run".
+    """
+    name = "no features" if features.label == "none" else features.label
+    if features.adaptive_weights:
+        return name
+    (qx, qy, qyaw), (rv, rw) = config.Q, config.R
+    return f"{name}, Q {qx:g}/{qy:g}/{qyaw:g}, R {rv:g}/{rw:g}"
+
+
 def _features(panel):
     return Features(adaptive_resolution=panel.adaptive_resolution.value,
                     turn_correction=panel.turn_correction.value,
@@ -195,8 +209,8 @@ def _feature_boxes(panel, features) -> list[widgets.Widget]:
 class AdaptivePanel(_Panel):
     """Feature toggles and Q, R sliders; Run drives one mission and overlays it on the last one."""
 
-    def __init__(self, world, features, mpc: MPCConfig, max_time: float):
-        self.world, self.mpc, self.max_time = world, mpc, max_time
+    def __init__(self, world, features, mpc: MPCConfig, max_time: float, mission: MissionConfig):
+        self.world, self.mpc, self.max_time, self.mission = world, mpc, max_time, mission
         boxes = _feature_boxes(self, features)
         qx, _, qyaw = mpc.Q
         rv, rw = mpc.R
@@ -209,6 +223,7 @@ class AdaptivePanel(_Panel):
         controls = [widgets.HBox(boxes), widgets.HBox([self.q_xy, self.q_yaw]),
                     widgets.HBox([self.r_v, self.r_w]), self.run_button]  # fmt: skip
         super().__init__(controls, figsize=(6.4, 5.2))
+        self._primary(self.turn_correction)
         #: (MissionResult, Features, MPCConfig) of the previous and the current run
         self.runs: list[tuple] = []
         self.label.value = "set the switches and weights, then press Run"
@@ -234,7 +249,8 @@ class AdaptivePanel(_Panel):
         """Drive one mission with the current settings; returns the MissionResult."""
 
         features, config = _features(self), self.config
-        result = simulate(self.world, features=features, mpc=config, max_time=self.max_time)
+        result = simulate(self.world, features=features, mpc=config, max_time=self.max_time,
+                          config=self.mission)  # fmt: skip
         self.runs = [*self.runs[-1:], (result, features, config)]
         self.update()
         return result
@@ -250,8 +266,8 @@ class AdaptivePanel(_Panel):
             ax.plot(pts[:, 0], pts[:, 1], ":", color="#e0b000", lw=2,
                     label="reference (A* path)" if k == 0 else None)  # fmt: skip
         styles = [("current", "#1f4fe0"), ("previous", "#d62020")][: len(self.runs)][::-1]
-        for (res, features, _), (gid, colour) in zip(self.runs, styles, strict=True):
-            label = f"{gid} run ({features.label}): CTE {res.metrics.cte_rms:.3f} m"
+        for (res, features, cfg), (gid, colour) in zip(self.runs, styles, strict=True):
+            label = f"{gid} run: {_run_name(features, cfg)}; CTE {res.metrics.cte_rms:.3f} m"
             ax.plot(res.trajectory.x, res.trajectory.y, "-", color=colour, lw=2, gid=gid,
                     label=label)  # fmt: skip
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1))
@@ -259,13 +275,17 @@ class AdaptivePanel(_Panel):
         weights = f"Q, R = {config.weights}"
         if features.adaptive_weights:
             weights = "adaptive weight schedule (the Q, R sliders are unused)"
-        self.label.value = f"<b>{features.label}</b>, {weights}" + _metrics_html(self.result)
+        name = "no features" if features.label == "none" else features.label
+        self.label.value = f"<b>{name}</b>, {weights}" + _metrics_html(self.result)
         self._render()
 
 
-def adaptive_panel(world, *, features=None, mpc: MPCConfig | None = None,
-                   max_time: float = 60.0) -> AdaptivePanel:  # fmt: skip
+def adaptive_panel(world, *, features=None, mpc: MPCConfig | None = None, max_time: float = 60.0,
+                   config: MissionConfig | None = None) -> AdaptivePanel:  # fmt: skip
     """Table I's switches and the MPC weights on one world; Run overlays a run on the previous one.
+
+    ``config`` is the mission's navigator and simulator (default ``MissionConfig()``; Table I's
+    comparisons use ``MissionConfig.paper()``).
 
     Returns
     -------
@@ -283,7 +303,8 @@ def adaptive_panel(world, *, features=None, mpc: MPCConfig | None = None,
     (2.5, True)
     """
 
-    return AdaptivePanel(world, features or Features(), mpc or MPCConfig(), max_time)
+    return AdaptivePanel(world, features or Features(), mpc or MPCConfig(), max_time,
+                         config or MissionConfig())  # fmt: skip
 
 
 class MissionPanel(_Panel):
@@ -304,6 +325,7 @@ class MissionPanel(_Panel):
         controls = [widgets.HBox([self.seed, self.method, self.gamma]), widgets.HBox(boxes),
                     widgets.HBox([self.show_animation, self.run_button])]  # fmt: skip
         super().__init__(controls, figsize=(7.0, 5.2))
+        self._primary(self.run_button)
         self.children = (*self.children, self.animation)
         self.result = None
         self.label.value = "pick a world and the settings, then press Run"

@@ -59,6 +59,7 @@ class YawDialsPanel(_Panel):
         self.yaw_cur = _slider("current yaw (rad)", yaw_cur, -math.pi, math.pi, 0.01)
         self.yaw_ref = _slider("reference yaw (rad)", yaw_ref, -math.pi, math.pi, 0.01)
         super().__init__([self.yaw_cur, self.yaw_ref], figsize=(4.2, 4.2))
+        self._primary(self.yaw_ref)
         self.result: YawFix | None = None
         self._observe(self.yaw_cur, self.yaw_ref)
         self.update()
@@ -134,6 +135,7 @@ class PathResolutionPanel(_Panel):
                                            12, 1, kind=widgets.IntSlider)  # fmt: skip
         controls = [self.adaptive, self.resolution, self.turn_resolution, self.straight_resolution]
         super().__init__(controls, figsize=(5.6, 4.6))
+        self._primary(self.adaptive)
         self.path = None
         self._observe(*controls)
         self.update()
@@ -182,6 +184,7 @@ class CorrectiveTurnPanel(_Panel):
         self.turn_correction = widgets.Checkbox(value=True, description="turn correction")
         self.threshold = _slider("threshold (m)", PathConfig().turn_threshold, 0.05, 2.0, 0.01)
         super().__init__([self.distance, self.turn_correction, self.threshold], figsize=(5, 4.6))
+        self._primary(self.distance)
         self.window: np.ndarray | None = None
         self._observe(self.distance, self.turn_correction, self.threshold)
         self.update()
@@ -190,7 +193,11 @@ class CorrectiveTurnPanel(_Panel):
         p = self.path
         s = float(self.distance.value)
         k = min(int(np.searchsorted(p.arc, s, side="right")) - 1, len(p) - 1)
-        pose = (*p.points[k], float(p.yaw[k]))
+        # Between path points, not snapped to one: every step of the slider moves the robot.
+        nxt = min(k + 1, len(p) - 1)
+        frac = (s - p.arc[k]) / (p.arc[nxt] - p.arc[k]) if nxt > k else 0.0
+        xy = p.points[k] + min(max(frac, 0.0), 1.0) * (p.points[nxt] - p.points[k])
+        pose = (float(xy[0]), float(xy[1]), float(p.yaw[k]))
         start = nearest_index(p, pose[:2], min_index=k)
         self.window = w = reference_window(p, pose, self.horizon, start_index=start,
                                            turn_correction=self.turn_correction.value,

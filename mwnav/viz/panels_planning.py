@@ -77,6 +77,7 @@ class MappingReplayPanel(_Panel):
         self.play = widgets.Play(value=0, min=0, max=len(frames) - 1, interval=300)
         widgets.jslink((self.play, "value"), (self.frame, "value"))
         super().__init__([widgets.HBox([self.play, self.frame])], figsize=(6.4, 5.2))
+        self._primary(self.frame)
         self._observe(self.frame)
         self.update()
 
@@ -158,6 +159,7 @@ class OrderingPanel(_Panel):
                                    kind=widgets.IntSlider)  # fmt: skip
         self.gamma = _slider("gamma", gamma, 1.0, max(self.gammas), 0.1)
         super().__init__([self.n_waypoints, self.gamma], figsize=(6.4, 4.0))
+        self._primary(self.gamma)
         self._instances: dict[int, list] = {}
         self._points: dict[tuple[int, float], OrderingPoint] = {}
         self.point: OrderingPoint | None = None

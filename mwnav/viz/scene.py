@@ -15,6 +15,7 @@ Scene paths (under ``/meshcat/mwnav``): ``floor``, ``grid``, ``obstacles/...``, 
 
 from __future__ import annotations
 
+import math
 import os
 import warnings
 from dataclasses import dataclass
@@ -263,6 +264,7 @@ def draw_mission(
     speed: float | None = None,
     robot_diameter: float = 0.54,
     chunks: int = 40,
+    loop: bool = True,
 ) -> MissionAnimation:
     """Draw a mission and animate it: the robot drives, obstacles turn black when found.
 
@@ -286,6 +288,10 @@ def draw_mission(
     robot_diameter : float
     chunks : int
         Pieces of the trail that appear one after another.
+    loop : bool
+        Replay the animation for ever (the default: a viewer shown after a long notebook run
+        would otherwise sit at the goal, its replay hidden under Open Controls -> Animations),
+        or play it once and stop at the end.
 
     Returns
     -------
@@ -354,7 +360,8 @@ def draw_mission(
     robot.set_transform(_pose(xs[-1], ys[-1], yaws[-1]))
     for k in range(len(ts)):
         anim.at_frame(root, k)["robot"].set_transform(_pose(xs[k], ys[k], yaws[k]))
-    vis.set_animation(anim, play=True, repetitions=1)
+    # three.js counts repetitions of a LoopRepeat action; infinity never finishes.
+    vis.set_animation(anim, play=True, repetitions=math.inf if loop else 1)
     return MissionAnimation(frames=len(ts), fps=fps, duration=duration, times=ts)
 
 
