@@ -55,6 +55,7 @@ __all__ = [
     "output_dir",
     "output_file",
     "prepare_outputs",
+    "shown",
 ]
 
 #: What ``mwnav`` returns; printed in ``mwnav run --help`` and the README.
@@ -98,6 +99,11 @@ def one_line_errors(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     return parser
 
 
+def shown(text: str) -> str:
+    """``repr(text)``, or its first 20 characters and its length when it is longer than 40."""
+    return repr(text) if len(text) <= 40 else f"{text[:20]!r}…({len(text)} characters)"
+
+
 def _g(value: float) -> str:
     return str(value) if isinstance(value, int) else f"{value:g}"
 
@@ -131,7 +137,7 @@ def int_range(lo: int | None = None, hi: int | None = None) -> Callable[[str], i
         except ValueError:
             value = None
         if value is None or (lo is not None and value < lo) or (hi is not None and value > hi):
-            raise argparse.ArgumentTypeError(f"must be {allowed}, got {text[:40]!r}")
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {shown(text)}")
         return value
 
     parse.__name__ = "integer"
@@ -168,7 +174,7 @@ def float_range(
             value = math.nan
         low = lo is not None and (value <= lo if open_lo else value < lo)
         if not math.isfinite(value) or low or (hi is not None and value > hi):
-            raise argparse.ArgumentTypeError(f"must be {allowed}, got {text[:40]!r}")
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {shown(text)}")
         return value
 
     parse.__name__ = "number"

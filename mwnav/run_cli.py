@@ -29,6 +29,7 @@ from mwnav.cli_checks import (
     namespace_outputs,
     output_file,
     prepare_outputs,
+    shown,
 )
 from mwnav.mpc.config import SOLVERS
 from mwnav.ordering import METHODS
@@ -53,7 +54,7 @@ def _obstacles(text: str) -> int | tuple[int, int]:
         values = []
     if len(values) != len(parts) or len(values) > 2 or min(values, default=-1) < 0:
         raise argparse.ArgumentTypeError(
-            f"must be an integer N or a range LO-HI of integers >= 0, got {text[:40]!r}"
+            f"must be an integer N or a range LO-HI of integers >= 0, got {shown(text)}"
         )
     if len(values) == 2 and values[0] > values[1]:
         raise argparse.ArgumentTypeError(f"range LO-HI needs LO <= HI, got {text!r}")
