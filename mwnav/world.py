@@ -49,7 +49,7 @@ _JSON_KEYS = ("size", "start", "goal", "waypoints", "obstacles", "cell_size")
 
 MAX_SIZE = 200  #: cells per side; why, in :class:`GridWorld`
 CELL_SIZE_RANGE = (0.1, 100.0)  #: metres; why, in :class:`GridWorld`
-MAX_LISTED = 1_000_000  #: obstacle entries (repeats allowed); waypoints: at most size**2
+MAX_LISTED = 2 * MAX_SIZE**2  #: obstacle entries: each cell twice; ~1 s to check them all
 
 
 def cell_center(cell: Cell, cell_size: float = 1.0) -> tuple[float, float]:
@@ -183,8 +183,8 @@ class GridWorld(_Grid):
       noise are a large part of a cell; above 100 m the LiDAR (10 m range) sees no wall from a
       cell's centre and the world's extent leaves the MPC's numerically safe range. A robot also
       needs cells at least as wide as itself: :func:`check_fits`.
-    - at most ``size**2`` waypoints and :data:`MAX_LISTED` obstacle entries; any iterable, even
-      an endless one, is read only that far.
+    - at most ``size**2`` waypoints and :data:`MAX_LISTED` (80 000) obstacle entries (1 s to
+      check at the limit); any iterable, even an endless one, is read only that far.
 
     Examples
     --------

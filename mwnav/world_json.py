@@ -49,7 +49,7 @@ __all__ = [
     "short",
 ]
 
-MAX_JSON_CHARS = 10_000_000  #: ~250 000 listed cells; a 200 x 200 world as JSON is ~0.5 MB
+MAX_JSON_CHARS = 10_000_000  #: characters; a 200 x 200 world listing every cell is ~0.5 MB
 MAX_NESTING = 32  #: brackets deep (a world needs 3)
 MAX_LITERAL_CHARS = 40  #: digits of a number literal (an int64 has 19, a float's repr <= 24)
 

@@ -242,3 +242,10 @@ def test_through_a_process(argv, words):
     lines = done.stderr.splitlines()
     assert len(lines) == 1 and "Traceback" not in done.stderr, done.stderr
     assert all(w in lines[0] for w in words), lines[0]
+
+
+def test_run_offers_exactly_the_noise_presets():
+    from mwnav.run_cli import NOISE_NAMES
+    from mwnav.sim import NOISE_PRESETS
+
+    assert NOISE_NAMES == NOISE_PRESETS

@@ -279,3 +279,16 @@ def test_random_refuses_sizes_beyond_the_limit_at_once():
     with pytest.raises(ValueError, match=r"size must be an int from 2 to 200, got an int of about"):
         GridWorld.random(0, size=10**5000)
     assert GridWorld.random(0, size=200, n_waypoints=3, n_obstacles=100).size == 200
+
+
+def test_lists_are_read_only_up_to_their_limits():
+    import itertools
+
+    from mwnav.world import MAX_LISTED
+
+    with pytest.raises(InvalidWorld, match=rf"obstacles lists more than {MAX_LISTED} items"):
+        GridWorld(5, (0, 0), (4, 4), [], itertools.repeat((2, 2)))  # endless: read MAX_LISTED + 1
+    with pytest.raises(InvalidWorld, match=r"waypoints lists more than 25 items"):
+        GridWorld(5, (0, 0), (4, 4), itertools.cycle([(1, 1), (2, 2)]))
+    world = GridWorld(5, (0, 0), (4, 4), [], [(2, 2)] * MAX_LISTED)  # repeats are fine
+    assert world.obstacles == {(2, 2)}
