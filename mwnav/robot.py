@@ -4,7 +4,7 @@ One model serves both worlds: :func:`unicycle` and :func:`step` are written once
 arrays (the simulator, tests) and on CasADi symbols (the MPC builds its NLP from the very same
 lines), so the controller predicts exactly the motion the simulator integrates.
 
-Two errata of the paper are fixed here (see ``DESIGN.md``):
+Two errata of the paper are fixed here (notebook 04 measures both; the README lists them all):
 
 - eq. 14 prints RK4 as ``(k1 + 2 k2 + 3 k3 + k4) / 6`` with the *state* shifted by ``h/2`` and the
   *control* by ``k/2``; :func:`step` uses the classical method, ``(k1 + 2 k2 + 2 k3 + k4) / 6`` with

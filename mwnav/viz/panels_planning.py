@@ -48,6 +48,9 @@ class MappingFrame:
         A copy of the known graph (its free vertices and their edges).
     hits : (H, 2) ndarray
         This scan's finite hit points (world frame).
+    log_odds : (size, size) float ndarray or None
+        The occupancy evidence per cell (hits raise it, rays passing through lower it), when the
+        map keeps it.
     """
 
     t: float
@@ -56,18 +59,21 @@ class MappingFrame:
     blocked: frozenset
     graph: nx.Graph
     hits: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    log_odds: np.ndarray | None = None
 
     @classmethod
     def capture(cls, t: float, pose, known_map, xs=(), ys=()) -> MappingFrame:
         """Snapshot ``known_map`` (a :class:`mwnav.mapping.KnownMap`) and one scan's points."""
         pts = np.column_stack([np.asarray(xs, float).ravel(), np.asarray(ys, float).ravel()])
         pts = pts[np.all(np.isfinite(pts), axis=1)]
+        odds = getattr(known_map, "log_odds", None)
         return cls(float(t), tuple(float(p) for p in pose), np.array(known_map.votes),
-                   frozenset(known_map.blocked), known_map.graph.copy(), pts)  # fmt: skip
+                   frozenset(known_map.blocked), known_map.graph.copy(), pts,
+                   None if odds is None else np.array(odds))  # fmt: skip
 
 
 class MappingReplayPanel(_Panel):
-    """A slider over the recorded frames; draws votes, blocked cells, the graph and the scan."""
+    """A slider over the recorded frames: the evidence, blocked cells, the graph and the scan."""
 
     def __init__(self, world, frames: list[MappingFrame]):
         if not frames:

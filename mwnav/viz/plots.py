@@ -24,6 +24,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
+from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 from matplotlib.patches import FancyArrowPatch, Patch, Rectangle
 
@@ -177,12 +178,16 @@ def plot_reference_path(
 def plot_known_map(
     known_map, *, ax: Axes | None = None, world=None, palette: Palette = FIG1
 ) -> Axes:
-    """Draw the robot's belief: LiDAR votes per cell, the blocked cells and the graph's edges.
+    """Draw the robot's belief: the evidence per cell, the blocked cells and the graph's edges.
+
+    The evidence is the occupancy log-odds when the map has them (orange: hits, purple: rays
+    passed through), else the LiDAR votes (hit points) per cell.
 
     Parameters
     ----------
     known_map : KnownMap
-        Anything with ``votes (size, size)``, ``blocked`` and ``graph`` (networkx, cell nodes).
+        Anything with ``votes (size, size)`` or ``log_odds (size, size)``, ``blocked`` and
+        ``graph`` (networkx, cell nodes).
     ax : Axes, optional
     world : GridWorld, optional
         Overlays the true obstacles (dashed outlines) and the waypoints.
@@ -201,13 +206,21 @@ def plot_known_map(
     True
     """
     ax = _ax(ax)
-    votes = np.asarray(known_map.votes)
-    size = votes.shape[0]
+    odds = getattr(known_map, "log_odds", None)
+    evidence = np.asarray(known_map.votes if odds is None else odds, dtype=float)
+    size = evidence.shape[0]
     cs = float(getattr(known_map, "cell_size", getattr(world, "cell_size", 1.0)))
     extent = size * cs
     style = dict(origin="lower", extent=(0, extent, 0, extent), interpolation="nearest")
-    image = ax.imshow(votes.T, cmap="Oranges", zorder=0, **style)
-    ax.figure.colorbar(image, ax=ax, shrink=0.8, label="LiDAR votes")
+    if odds is None:
+        image = ax.imshow(evidence.T, cmap="Oranges", zorder=0, **style)
+        label = "LiDAR votes"
+    else:  # centred on 0 (no evidence either way): orange occupied, purple seen through
+        lo, hi = min(float(evidence.min()), -1.0), max(float(evidence.max()), 1.0)
+        norm = TwoSlopeNorm(0.0, vmin=lo, vmax=hi)
+        image = ax.imshow(evidence.T, cmap="PuOr_r", norm=norm, zorder=0, **style)
+        label = "occupancy log-odds"
+    ax.figure.colorbar(image, ax=ax, shrink=0.8, label=label)
     _grid(ax, size, cs, palette)
     for i, j in sorted(_cells(known_map)):
         square = Rectangle((i * cs, j * cs), cs, cs, facecolor=palette.obstacle, alpha=0.85)
