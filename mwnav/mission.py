@@ -33,7 +33,7 @@ from mwnav.metrics import (
     rms,
 )
 from mwnav.mpc import MPCConfig
-from mwnav.navigator import Navigator, NavigatorConfig
+from mwnav.navigator import Navigator, NavigatorConfig, navigation_mpc
 from mwnav.robot import DiffDrive
 from mwnav.sim import SimConfig, Simulator
 from mwnav.world import GridWorld, check_fits
@@ -207,7 +207,8 @@ def simulate(
         Next-waypoint method (or your own strategy, see :class:`~mwnav.navigator.Navigator`) and
         the probabilistic method's gamma.
     mpc : MPCConfig, optional
-        Controller settings.
+        Controller settings; default :func:`~mwnav.navigator.navigation_mpc` (real-time
+        iteration). The paper solved every tick to convergence: ``MPCConfig(solver="ipopt")``.
     seed : int
         Seeds the sensors' noise and the probabilistic method.
     max_time : float
@@ -232,7 +233,7 @@ def simulate(
         raise ValueError(f"max_time must be finite and > 0 seconds, got {max_time}")
     config = config or MissionConfig()
     check_fits(world, config.robot)  # cells narrower than the robot: contacts on every corridor
-    mpc = mpc or MPCConfig()
+    mpc = mpc or navigation_mpc()
     dt = config.control_period or mpc.dt
     sim = Simulator(world, robot=config.robot, config=config.sim, seed=seed)
     nav = Navigator(

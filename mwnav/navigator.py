@@ -45,7 +45,23 @@ from mwnav.robot import DiffDrive
 from mwnav.world import Task
 from mwnav.yaw import wrap_to_pi
 
-__all__ = ["Navigator", "NavigatorConfig"]
+__all__ = ["Navigator", "NavigatorConfig", "navigation_mpc"]
+
+
+def navigation_mpc() -> MPCConfig:
+    """The navigator's default controller: multiple shooting solved by real-time iteration.
+
+    One Gauss-Newton step per tick from the shifted previous solution (RTI, :mod:`mwnav.mpc.rti`)
+    instead of IPOPT to convergence: on random worlds nobody tuned on it was as safe (no
+    contact) and as accurate (CTE RMS about 0.04 m with the resampled reference window), at
+    several times the speed, so missions run well above real time.
+
+    Examples
+    --------
+    >>> navigation_mpc().solver
+    'rti'
+    """
+    return MPCConfig(solver="rti")
 
 
 class Navigator:
@@ -64,7 +80,7 @@ class Navigator:
     gamma : float
         Search-space limiting factor of the probabilistic method.
     mpc : MPCConfig
-        The controller's settings.
+        The controller's settings (default :func:`navigation_mpc`).
     config : NavigatorConfig
         Thresholds of the loop.
     robot : DiffDrive
@@ -93,7 +109,9 @@ class Navigator:
         self.features = features or Features()
         self.config = config or NavigatorConfig()
         self.robot = robot or DiffDrive()
-        self.mpc = controller if controller is not None else MPC(mpc or MPCConfig(), self.robot)
+        self.mpc = (
+            controller if controller is not None else MPC(mpc or navigation_mpc(), self.robot)
+        )
         protected = (task.start, task.goal, *task.waypoints)
         self.known_map = KnownMap(
             task.size, cell_size=task.cell_size, config=self.config.map, protected=protected

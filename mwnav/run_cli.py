@@ -94,7 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--gamma", type=float_range(1.0), help="probabilistic method's gamma, >= 1 (default 2)"
     )
-    p.add_argument("--solver", choices=SOLVERS, default="ipopt", help="MPC solver (default ipopt)")
+    p.add_argument("--solver", choices=SOLVERS, default="rti", help="MPC solver (default rti)")
     p.add_argument(
         "--max-time",
         type=float_range(0.0, MAX_TIME, open_lo=True),

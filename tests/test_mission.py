@@ -11,7 +11,7 @@ import pytest
 from mwnav import Features, GridWorld, MPCConfig
 from mwnav.events import EventKind
 from mwnav.mission import MissionConfig, MissionResult, simulate
-from mwnav.run_cli import main as run_main
+from mwnav.cli import main as cli_main
 
 REFERENCE = Path(__file__).parent / "data" / "regression_mission.npz"
 FIELDS = ("t", "x", "y", "yaw", "v", "w")
@@ -92,12 +92,22 @@ def test_mwnav_run_writes_json_and_png(tmp_path, capsys):
     world_file = tmp_path / "world.json"
     world_file.write_text(_regression_world().to_json())
     out_json, out_png = tmp_path / "m.json", tmp_path / "m.png"
-    code = run_main(
-        ["--world", str(world_file), "--quiet", "--json", str(out_json), "--png", str(out_png)]
+    code = cli_main(
+        [
+            "run",
+            "--world",
+            str(world_file),
+            "--quiet",
+            "--json",
+            str(out_json),
+            "--png",
+            str(out_png),
+        ]
     )
     printed = capsys.readouterr().out
     assert code == 0
-    assert "cross-track error RMS (m)" in printed and "success                    True" in printed
+    assert "cross-track error RMS (m)" in printed
+    assert ["success", "True"] in [line.split() for line in printed.splitlines()]
     assert json.loads(out_json.read_text())["metrics"]["success"] is True
     assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -106,15 +116,16 @@ def test_mwnav_run_bad_world_exits_2_with_the_invalid_world_message(tmp_path, ca
     bad = tmp_path / "bad.json"
     bad.write_text('{"size": 5, "start": [0, 0], "goal": [4, 4], "waypoints": [[9, 9]], '
                    '"obstacles": []}')  # fmt: skip
-    assert run_main(["--world", str(bad)]) == 2
+    assert cli_main(["run", "--world", str(bad)]) == 2
     err = capsys.readouterr().err
-    assert "invalid world" in err and "(9, 9)" in err and "Traceback" not in err
-    assert run_main(["--world", str(tmp_path / "missing.json")]) == 2
-    assert run_main(["--gamma", "0.5"]) == 2
+    assert "--world" in err and "(9, 9)" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert cli_main(["run", "--world", str(tmp_path / "missing.json")]) == 2
+    assert cli_main(["run", "--gamma", "0.5"]) == 2
 
 
 def test_mwnav_run_unknown_solver_is_a_clear_error(capsys):
-    assert run_main(["--solver", "magic", "--quiet"]) == 2
+    assert cli_main(["run", "--solver", "magic", "--quiet"]) == 2
     assert "solver" in capsys.readouterr().err
 
 

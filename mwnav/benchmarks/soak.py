@@ -297,7 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=list(NOISE_PRESETS),
         help="noise presets (default: all)",
     )
-    p.add_argument("--solver", choices=SOLVERS, default="ipopt", help="MPC solver (default ipopt)")
+    p.add_argument("--solver", choices=SOLVERS, default="rti", help="MPC solver (default rti)")
     p.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
     p.add_argument("--scheduler", help="run on a Dask cluster at this address (tcp://host:port)")
     p.add_argument(
