@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from mwnav import Features, GridWorld, MPCConfig
+from mwnav.cli import main as cli_main
 from mwnav.events import EventKind
 from mwnav.mission import MissionConfig, MissionResult, simulate
-from mwnav.cli import main as cli_main
 
 REFERENCE = Path(__file__).parent / "data" / "regression_mission.npz"
 FIELDS = ("t", "x", "y", "yaw", "v", "w")
