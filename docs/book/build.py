@@ -11,8 +11,9 @@ Four steps, each one plain:
    ipywidgets page scripts exist only on CDNs;
 4. render with Sphinx and myst-nb (configuration: ``conf.py`` beside this file) into ``<out>``.
 
-A notebook whose cell fails stops the build with the notebook's name and the error. The table
-printed at the end gives each notebook's execution time.
+A notebook whose cell fails stops the build with the notebook's name and the error (with
+``--allow-errors`` the build goes on and the traceback is shown on the page). The table printed
+at the end gives each notebook's execution time.
 """
 
 from __future__ import annotations
@@ -116,11 +117,14 @@ def stage(repo: Path, src: Path) -> list[Path]:
 
 
 def kernel_env(*, test_mode: bool, repo: Path = REPO) -> dict[str, str]:
-    """The notebooks' kernel environment: inline figures, the test-mode switch as asked, and
-    ``import mwnav`` from the tree being built (ahead of any installed copy)."""
+    """The environment of the notebooks' kernels.
+
+    Figures inline, the test-mode switch as asked, and ``import mwnav`` from the tree being built
+    (ahead of any installed copy).
+    """
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(repo), env.get("PYTHONPATH")]))
-    # `make` exports MPLBACKEND=Agg for the tests; in a kernel it would remove every figure.
+    # The tests run with MPLBACKEND=Agg; inherited by a kernel it would remove every figure.
     env["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
     env.pop("MWNAV_TEST_MODE", None)
     if test_mode:
