@@ -90,11 +90,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-adaptive-resolution", action="store_true")
     p.add_argument("--no-turn-correction", action="store_true")
     p.add_argument("--no-adaptive-weights", action="store_true")
-    p.add_argument("--method", choices=METHODS, help="next-waypoint method (default exact)")
+    p.add_argument(
+        "--method",
+        choices=METHODS,
+        help="next-waypoint method (default auto; probabilistic with --paper)",
+    )
     p.add_argument(
         "--gamma", type=float_range(1.0), help="probabilistic method's gamma, >= 1 (default 2)"
     )
-    p.add_argument("--solver", choices=SOLVERS, default="rti", help="MPC solver (default rti)")
+    p.add_argument(
+        "--solver",
+        choices=SOLVERS,
+        help="MPC solver (default rti, real-time iteration; with --paper ipopt, as the paper)",
+    )
     p.add_argument(
         "--max-time",
         type=float_range(0.0, MAX_TIME, open_lo=True),
@@ -107,7 +115,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--paper",
         action="store_true",
-        help="the paper's navigator (MissionConfig.paper()) and method (probabilistic, gamma 2)",
+        help="the paper's navigator (MissionConfig.paper()), method (probabilistic, gamma 2) "
+        "and solver (ipopt)",
     )
     figure = " or ".join(FIGURE_SUFFIXES)
     p.add_argument("--png", type=output_file(*FIGURE_SUFFIXES), help=f"a picture ({figure})")
@@ -149,7 +158,7 @@ def _world(args: argparse.Namespace) -> GridWorld:
 def _setup(args: argparse.Namespace) -> tuple[GridWorld, dict]:
     """Everything ``simulate`` needs, checked: any problem is a :class:`UsageError`."""
     world = _world(args)
-    method = args.method or ("probabilistic" if args.paper else "exact")
+    method = args.method or ("probabilistic" if args.paper else "auto")
     gamma = 2.0 if args.gamma is None else args.gamma
     limit = MAX_WAYPOINTS_ENUMERATED if method in ("best_cost", "probabilistic") else MAX_WAYPOINTS
     if len(world.waypoints) > limit:
@@ -165,7 +174,7 @@ def _setup(args: argparse.Namespace) -> tuple[GridWorld, dict]:
     from mwnav.world import check_fits
 
     try:
-        mpc = MPCConfig(solver=args.solver)
+        mpc = MPCConfig(solver=args.solver or ("ipopt" if args.paper else "rti"))
     except ValueError as err:
         raise UsageError(f"--solver: {err}") from None
     overrides = {}
