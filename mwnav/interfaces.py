@@ -24,6 +24,7 @@ True
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -37,10 +38,12 @@ __all__ = [
     "Command",
     "LidarScan",
     "Observation",
+    "StageClock",
     "StageTimes",
     "Tick",
     "TickLog",
     "as_cell",
+    "finite_reading",
 ]
 
 Cell = tuple[int, int]
@@ -171,6 +174,23 @@ class Observation:
     odometry: tuple[float, float] | None = None
 
 
+def finite_reading(value: object, size: int) -> tuple[float, ...] | None:
+    """A sensor reading as ``size`` floats, or None for a dropout: None, NaN, inf, wrong shape.
+
+    Examples
+    --------
+    >>> finite_reading((1, 2.5), 2), finite_reading((np.nan, 0.0), 2), finite_reading(None, 1)
+    ((1.0, 2.5), None, None)
+    """
+    if value is None:
+        return None
+    try:
+        arr = np.asarray(value, dtype=float).reshape(size)
+    except (TypeError, ValueError):
+        return None
+    return tuple(float(v) for v in arr) if np.isfinite(arr).all() else None
+
+
 class Command(NamedTuple):
     """A velocity command: linear ``v`` (m/s) and angular ``w`` (rad/s)."""
 
@@ -186,6 +206,30 @@ class StageTimes:
     mapping: float = 0.0
     planning: float = 0.0
     control: float = 0.0
+
+
+class StageClock:
+    """Wall-clock laps of one tick: each :meth:`lap` charges the time since the last to a stage.
+
+    Examples
+    --------
+    >>> clock = StageClock()
+    >>> clock.lap("mapping")
+    >>> clock.times().mapping >= 0.0 and clock.times().control == 0.0
+    True
+    """
+
+    def __init__(self) -> None:
+        self._last = time.perf_counter()
+        self._times = dict.fromkeys(("estimation", "mapping", "planning", "control"), 0.0)
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        self._times[stage] += now - self._last
+        self._last = now
+
+    def times(self) -> StageTimes:
+        return StageTimes(**self._times)
 
 
 @dataclass(frozen=True, eq=False)

@@ -29,7 +29,7 @@ import numpy as np
 from mwnav.adaptive import AdaptiveWeights, Features
 from mwnav.estimation import EstimatorConfig, PoseEstimator
 from mwnav.events import Event, EventKind
-from mwnav.interfaces import Cell, Command, Observation, StageTimes, Tick
+from mwnav.interfaces import Cell, Command, Observation, StageClock, Tick, finite_reading
 from mwnav.mapping import KnownMap
 from mwnav.mpc import MPC, MPCConfig
 from mwnav.navigator_config import NavigatorConfig
@@ -178,7 +178,7 @@ class Navigator:
         self._tick_events = []
         self._solve = (None, None, 0.0)
         self.window = None
-        clock = _StageClock()
+        clock = StageClock()
         pose, pose_std = self.estimate_pose(observation, dt)
         clock.lap("estimation")
         command = Command(0.0, 0.0) if self.done else self._decide(observation, pose, clock)
@@ -201,8 +201,8 @@ class Navigator:
 
     def estimate_pose(self, observation: Observation, dt: float) -> tuple[np.ndarray, tuple]:
         """The pose estimate and its ``(position std, yaw std)`` after this observation."""
-        gps, yaw = _finite_or_none(observation.gps, 2), _finite_or_none(observation.imu_yaw, 1)
-        odometry = _finite_or_none(observation.odometry, 2)
+        gps, yaw = finite_reading(observation.gps, 2), finite_reading(observation.imu_yaw, 1)
+        odometry = finite_reading(observation.odometry, 2)
         if odometry is None:
             odometry = tuple(self._last_command)
         if self.config.estimation == "raw":
@@ -230,7 +230,7 @@ class Navigator:
         self._pose = self.estimator.pose
         return self._pose, (self.estimator.position_std, self.estimator.yaw_std)
 
-    def _decide(self, observation: Observation, pose: np.ndarray, clock: _StageClock) -> Command:
+    def _decide(self, observation: Observation, pose: np.ndarray, clock: StageClock) -> Command:
         robot_cell = self._robot_cell(pose)
         xs, ys = observation.lidar.points(pose)
         std = (0.0, 0.0) if self.estimator is None else (
@@ -388,30 +388,3 @@ class Navigator:
         event = Event(self._t, kind, cell, detail)
         self.events.append(event)
         self._tick_events.append(event)
-
-
-def _finite_or_none(value, size: int) -> tuple | None:
-    """A reading as a tuple of floats, or None for a dropout (None, NaN, inf, wrong shape)."""
-    if value is None:
-        return None
-    try:
-        arr = np.asarray(value, dtype=float).reshape(size)
-    except (TypeError, ValueError):
-        return None
-    return tuple(float(v) for v in arr) if np.isfinite(arr).all() else None
-
-
-class _StageClock:
-    """Wall-clock laps of one tick: each :meth:`lap` charges the time since the last to a stage."""
-
-    def __init__(self) -> None:
-        self._last = time.perf_counter()
-        self._times = dict.fromkeys(("estimation", "mapping", "planning", "control"), 0.0)
-
-    def lap(self, stage: str) -> None:
-        now = time.perf_counter()
-        self._times[stage] += now - self._last
-        self._last = now
-
-    def times(self) -> StageTimes:
-        return StageTimes(**self._times)

@@ -13,11 +13,11 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+import networkx as nx
 import numpy as np
 
 from mwnav.interfaces import Cell
@@ -385,15 +385,9 @@ use cells of at least 0.54 m
 
 
 def _flood(size: int, blocked: frozenset[Cell], start: Cell) -> frozenset[Cell]:
-    """Breadth-first search over free 4-connected cells from ``start``."""
+    """The free cells 4-connected to ``start`` (empty when ``start`` itself is blocked)."""
     if start in blocked:
         return frozenset()
-    seen = {start}
-    queue = deque([start])
-    while queue:
-        i, j = queue.popleft()
-        for nxt in ((i + 1, j), (i - 1, j), (i, j + 1), (i, j - 1)):
-            if 0 <= nxt[0] < size and 0 <= nxt[1] < size and nxt not in blocked and nxt not in seen:
-                seen.add(nxt)
-                queue.append(nxt)
-    return frozenset(seen)
+    grid = nx.grid_2d_graph(size, size)
+    grid.remove_nodes_from(blocked)
+    return frozenset(nx.node_connected_component(grid, start))
