@@ -123,13 +123,13 @@ def lab(tmp_path_factory):
         f"--IdentityProvider.token={token}", f"--LabApp.user_settings_dir={settings}",
         f"--LabApp.workspaces_dir={home / 'workspaces'}", "--LabApp.news_url=",
         "--LabApp.expose_app_in_browser=True",  # window.jupyterapp: its commands, for Run All
+        f"--FileCheckpoints.checkpoint_dir={home / 'checkpoints'}",  # not in notebooks/
         *(["--allow-root"] if os.geteuid() == 0 else []),  # CI containers run as root
     ])  # fmt: skip
     env = {k: v for k, v in os.environ.items() if k not in ("MPLBACKEND", "PYTEST_CURRENT_TEST")}
     env["MWNAV_TEST_MODE"] = "1"
     env["JUPYTER_RUNTIME_DIR"] = str(home / "runtime")  # connection files, cookie secret
     log = (home / "lab.log").open("w")
-    before = {nb: nb.read_bytes() for nb in NOTEBOOKS}
     from mwnav.viz import running_meshcat_servers
 
     meshcat_before = running_meshcat_servers()
@@ -166,16 +166,29 @@ def lab(tmp_path_factory):
                     pass
         server.wait(timeout=10)
         log.close()
-        changed = [nb.name for nb in NOTEBOOKS if nb.read_bytes() != before[nb]]
-        for nb in NOTEBOOKS:  # never leave outputs in the committed notebooks
-            if nb.name in changed:
-                nb.write_bytes(before[nb])
-        assert not changed, f"JupyterLab wrote to the notebooks: {changed}"
+        saved = [nb.name for nb in NOTEBOOKS if _strip_outputs(nb)]
+        assert not saved, f"JupyterLab saved outputs into {saved} (stripped again)"
         left = [pid for pid in processes if _alive(pid)]
         assert not left, f"processes left behind by `make lab`: {left}"
         from mwnav.viz import running_meshcat_servers
 
         assert running_meshcat_servers() == meshcat_before, "a meshcat server was left running"
+
+
+def _strip_outputs(notebook: Path) -> bool:
+    """Remove outputs JupyterLab saved into a committed notebook; True if there were any.
+
+    Only outputs and execution counts go: anything else in the file (someone may be editing it
+    while the test runs) stays as it is.
+    """
+    nb = json.loads(notebook.read_text(encoding="utf-8"))
+    code = [c for c in nb["cells"] if c["cell_type"] == "code"]
+    if not any(c.get("outputs") or c.get("execution_count") is not None for c in code):
+        return False
+    for cell in code:
+        cell["outputs"], cell["execution_count"] = [], None
+    notebook.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    return True
 
 
 def _tail(path: Path, n: int = 3000) -> str:
@@ -253,6 +266,9 @@ def _wait_idle(page, expected_cells: int, timeout: float) -> dict:
             and state["kernel"] == "connected/idle"
         ):
             return state
+        if state and state["busy"] == 0 and state["kernel"] == "connected/idle":
+            if page.evaluate(JS_ERRORS):  # Run All stops at a failing cell: report it
+                return state
         time.sleep(0.5)
     raise AssertionError(f"the notebook did not finish within {timeout:.0f} s: {state}")
 
@@ -297,7 +313,8 @@ def test_notebook_runs_and_its_panels_respond_in_jupyterlab(lab, browser, notebo
     page.on("pageerror", lambda err: messages.append(f"page error: {err}"))
     tic = time.monotonic()
     try:
-        page.goto(f"{base}/lab/tree/{notebook.name}?token={token}")
+        # A workspace of its own, reset: only this notebook opens (no tabs restored from the last).
+        page.goto(f"{base}/lab/workspaces/{notebook.stem}/tree/{notebook.name}?reset&token={token}")
         page.wait_for_function(f"() => ({JS_KERNEL})() === 'connected/idle'", timeout=90_000)
         page.evaluate(JS_RUN_ALL)
         _wait_idle(page, _code_cells(notebook), RUN_ALL_TIMEOUT_S)

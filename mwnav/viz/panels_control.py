@@ -325,7 +325,7 @@ class MissionPanel(_Panel):
         controls = [widgets.HBox([self.seed, self.method, self.gamma]), widgets.HBox(boxes),
                     widgets.HBox([self.show_animation, self.run_button])]  # fmt: skip
         super().__init__(controls, figsize=(7.0, 5.2))
-        self._primary(self.run_button)
+        self._primary(self.adaptive_resolution)  # then Run: the same settings redraw the same
         self.children = (*self.children, self.animation)
         self.result = None
         self.label.value = "pick a world and the settings, then press Run"
