@@ -97,7 +97,7 @@ def test_probabilistic_and_auto():
     many = [(i, j) for i in range(1, 9) for j in range(0, 6, 2)][: o.AUTO_EXACT_MAX + 2]
     assert len(many) == o.AUTO_EXACT_MAX + 2
     assert sorted(auto.next_order((0, 0), many, goal)[:-1]) == sorted(many)  # the heuristic
-    assert auto.builds == 1
+    assert auto.builds == 2  # a table, then a heuristic tour
 
 
 def test_arguments_are_checked():

@@ -1,13 +1,18 @@
 """``mwnav bench mission``: whole missions, how well and how fast, with time per tick by stage.
 
-Runs missions on random paper worlds (``GridWorld.random``: 10 waypoints, 25-35 obstacles, all
-features on), one after another so that timings are not disturbed by parallel runs, and prints
-for each MPC solver:
+Runs missions on random worlds (``GridWorld.random``; by default the paper's: 10 x 10 cells, 10
+waypoints, 25-35 obstacles; ``--size``, ``--waypoints``, ``--obstacles`` for larger ones, whose
+obstacle count defaults to the same 25-35 % of the cells), all features on, sensors noise-free
+unless ``--noise`` names a preset of :func:`mwnav.sim.noise_preset`, one after another so that
+timings are not disturbed by parallel runs, and prints for each MPC solver:
 
 - the tally: missions that reached every reachable waypoint and the goal with no collision,
   collisions, RMS cross-track error (mean and worst world), traversal time;
 - the speed: real-time factor (simulated s per wall s), control frequency, and the wall time per
-  tick spent in sensing + mapping, planning, the MPC and the physics (medians over the worlds).
+  tick spent in sensing + mapping, planning, the MPC and the physics (medians over the worlds);
+- the shares: each stage's part of the mission's wall time (median over the worlds), planning
+  being ``result.times["planning"] / result.times["wall"]``: choosing the next waypoint, the A*
+  path and the reference path, and the reachability checks.
 """
 
 from __future__ import annotations
@@ -19,8 +24,12 @@ import numpy as np
 
 from mwnav.cli_checks import Parser, int_range
 from mwnav.mpc.config import SOLVERS
+from mwnav.run_cli import NOISE_NAMES, _obstacles
 
-__all__ = ["main", "machine"]
+__all__ = ["machine", "main", "mission_row"]
+
+# Stages of MissionResult.times; sensing is what the wall time holds besides them.
+_STAGES = ("mapping", "planning", "mpc", "physics")
 
 
 def machine() -> str:
@@ -34,8 +43,25 @@ def machine() -> str:
     return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
-def main(argv: list[str] | None = None) -> int:
-    p = Parser(prog="mwnav bench mission", description=__doc__)
+def mission_row(result) -> list[float]:
+    """One mission's numbers: tally, speed per tick (ms) and shares of the wall time (%).
+
+    Columns: success, collisions, CTE RMS, traversal s, real-time factor, control Hz, then
+    sensing+mapping, planning, MPC, physics in ms per tick, then the same four in % of wall.
+    """
+    m, t = result.metrics, result.times
+    ticks, wall = max(t["ticks"], 1.0), max(t["wall"], 1e-12)
+    sensing = t["wall"] - sum(t[k] for k in _STAGES)
+    stages = [t["mapping"] + sensing, t["planning"], t["mpc"], t["physics"]]
+    return (
+        [m.success, m.collisions, m.cte_rms, m.traversal_time, m.realtime_factor, m.control_hz]
+        + [1e3 * x / ticks for x in stages]
+        + [100 * x / wall for x in stages]
+    )
+
+
+def _parser() -> Parser:
+    p = Parser(prog="mwnav bench mission", description=__doc__.split("\n")[0])
     p.add_argument(
         "--worlds",
         type=int_range(1, 10_000),
@@ -48,28 +74,54 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--solvers", nargs="+", choices=SOLVERS, default=["ipopt", "rti"], help="MPC solvers"
     )
-    args = p.parse_args(argv)
+    p.add_argument("--size", type=int_range(2, 60), default=10, help="cells per side (default 10)")
+    p.add_argument("--waypoints", type=int_range(0, 200), default=10, help="waypoints (default 10)")
+    p.add_argument(
+        "--obstacles",
+        type=_obstacles,
+        default=None,
+        help="N or LO-HI obstacles (default 25-35 %% of the cells: 25-35 at size 10)",
+    )
+    p.add_argument(
+        "--noise", choices=NOISE_NAMES, default="none", help="sensor noise preset (default none)"
+    )
+    return p
 
-    from mwnav.mission import simulate
+
+def main(argv: list[str] | None = None) -> int:
+    p = _parser()
+    args = p.parse_args(argv)
+    size, obstacles = args.size, args.obstacles
+    if obstacles is None:  # the paper's density, scaled to the area
+        obstacles = (round(0.25 * size * size), round(0.35 * size * size))
+
+    from mwnav.mission import MissionConfig, simulate
     from mwnav.mpc import MPCConfig
     from mwnav.world import GridWorld
 
     seeds = range(args.seed, args.seed + args.worlds)
-    print(f"# mwnav bench mission: worlds {seeds.start}-{seeds.stop - 1}; {machine()}")
-    tally, speed = [], []
+    try:
+        worlds = [
+            GridWorld.random(seed, size=size, n_waypoints=args.waypoints, n_obstacles=obstacles)
+            for seed in seeds
+        ]
+    except ValueError as err:
+        p.error(f"--size {size} --waypoints {args.waypoints} --obstacles {obstacles}: {err}")
+    config = MissionConfig()
+    if args.noise != "none":
+        from mwnav.sim import noise_preset
+
+        config = MissionConfig(sim=noise_preset(args.noise))
+    print(
+        f"# mwnav bench mission: worlds {seeds.start}-{seeds.stop - 1}, {size}x{size} cells, "
+        f"{args.waypoints} waypoints, {obstacles} obstacles, noise {args.noise}; {machine()}"
+    )
+    tally, speed, shares = [], [], []
     for solver in args.solvers:
-        rows = []
-        for seed in seeds:
-            r = simulate(GridWorld.random(seed), mpc=MPCConfig(solver=solver), seed=seed)
-            m, t = r.metrics, r.times
-            ticks = max(t["ticks"], 1.0)
-            sensing = t["wall"] - sum(t[k] for k in ("mapping", "planning", "mpc", "physics"))
-            rows.append(
-                [m.success, m.collisions, m.cte_rms, m.traversal_time, m.realtime_factor]
-                + [m.control_hz]
-                + [1e3 * x / ticks for x in (t["mapping"] + sensing, t["planning"], t["mpc"])]
-                + [1e3 * t["physics"] / ticks]
-            )
+        rows = [
+            mission_row(simulate(world, mpc=MPCConfig(solver=solver), seed=seed, config=config))
+            for seed, world in zip(seeds, worlds, strict=True)
+        ]
         a = np.array(rows, dtype=float)
         tally.append(
             f"| {solver} | {int(a[:, 0].sum())}/{len(a)} | {int(a[:, 1].sum())} | "
@@ -78,8 +130,13 @@ def main(argv: list[str] | None = None) -> int:
         med = np.median(a[:, 4:], axis=0)
         speed.append(
             f"| {solver} | {med[0]:.1f}x | {med[1]:.0f} | "
-            + " | ".join(f"{x:.2f}" for x in med[2:])
+            + " | ".join(f"{x:.2f}" for x in med[2:6])
             + " |"
+        )
+        shares.append(
+            f"| {solver} | "
+            + " | ".join(f"{x:.1f}" for x in med[6:10])
+            + f" | {a[:, 11].max():.1f} |"  # column 11: planning % of wall
         )
     print(
         "\n| solver | success | collisions | CTE RMS mean (m) | CTE RMS worst (m) | traversal s |"
@@ -92,6 +149,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     print("|---|---|---|---|---|---|---|")
     print("\n".join(speed))
+    print(
+        "\n| solver | sensing+mapping % of wall | planning % of wall | MPC % of wall "
+        "| physics % of wall | planning % worst world |"
+    )
+    print("|---|---|---|---|---|---|")
+    print("\n".join(shares))
+    print(f"\nload average {os.getloadavg()[0]:.1f} at the end")
     return 0
 
 

@@ -11,6 +11,11 @@ the best path.
 Each descent step costs O(n^2) numpy work (about 1 ms at 100 waypoints), so this is the
 heuristic's polish (a few steps from a near-optimal tour) and its fallback for asymmetric costs,
 not its main engine (see :mod:`mwnav.ordering.heuristic`).
+
+:func:`polish_head` is the replan's polish: when only the start has moved, only the moves that
+touch the start's edge can newly pay (a sub-path of a near-optimal path stays near-optimal for
+its own ends), and those are O(n) per step: reverse a prefix, bring a stretch of 1-3 waypoints
+to the front, or move the first 1-3 elsewhere.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import time
 
 import numpy as np
 
-__all__ = ["improve"]
+__all__ = ["improve", "polish_head"]
 
 
 def _finite(matrix: np.ndarray) -> np.ndarray:
@@ -66,6 +71,72 @@ def _best_move(w: np.ndarray, p: np.ndarray, segment: int) -> tuple[float, tuple
                 r, c = divmod(k, n + 1)
                 best, move = float(d.flat[k]), ("or", int(i[r]), length, c, flip)
     return best, move
+
+
+def _best_head_move(w: np.ndarray, p: np.ndarray, segment: int) -> tuple[float, tuple]:
+    """The most improving move that changes the start's edge, and its change in cost."""
+    n = len(p) - 2
+    q0, q1 = w[p[0], p], w[p[1], p]  # rows of the start and the first waypoint, path order
+    fwd, bwd = w[p[:-1], p[1:]], w[p[1:], p[:-1]]
+    rev = np.concatenate([[0.0], np.cumsum(bwd - fwd)])  # reversed minus forward, prefix
+    best, move = 0.0, ()
+    if n >= 2:  # reverse positions 1..j: start -> p[j] ... p[1] -> p[j + 1]
+        j = np.arange(2, n + 1)
+        d = q0[j] + q1[j + 1] - q0[1] - fwd[j] + rev[j] - rev[1]
+        k = int(np.argmin(d))
+        if d[k] < best:
+            best, move = float(d[k]), ("2opt", 1, int(j[k]))
+    for length in range(1, min(segment, n - 1) + 1):
+        # a stretch i..e (i >= 2) to the front, between the start and p[1]
+        i = np.arange(2, n - length + 2)
+        e = i + length - 1
+        gain = fwd[i - 1] + fwd[e] - w[p[i - 1], p[e + 1]]
+        for flip in (False, True) if length > 1 else (False,):
+            head, tail = (e, i) if flip else (i, e)
+            d = q0[head] + w[p[tail], p[1]] - q0[1] - gain + (rev[e] - rev[i] if flip else 0.0)
+            k = int(np.argmin(d))
+            if d[k] < best:
+                best, move = float(d[k]), ("or", int(i[k]), length, 0, flip)
+        # the first stretch 1..e elsewhere, between p[k] and p[k + 1] (k > e)
+        e = length
+        ks = np.arange(e + 1, n + 1)
+        gain = fwd[0] + fwd[e] - q0[e + 1]
+        for flip in (False, True) if length > 1 else (False,):
+            head, tail = (e, 1) if flip else (1, e)
+            d = w[p[ks], p[head]] + w[p[tail], p[ks + 1]] - fwd[ks] - gain
+            if flip:
+                d += rev[e] - rev[1]
+            k = int(np.argmin(d))
+            if d[k] < best:
+                best, move = float(d[k]), ("or", 1, length, int(ks[k]), flip)
+    return best, move
+
+
+def polish_head(
+    matrix: np.ndarray, seq: list[int], *, segment: int = 3, max_moves: int | None = None
+) -> tuple[list[int], int]:
+    """Improve ``seq`` (0 first, ``len(matrix) - 1`` last) by moves at the start's edge only.
+
+    Returns the sequence and the moves applied (at most ``max_moves``, default the waypoint
+    count). Each step is O(n) numpy work, against :func:`improve`'s O(n^2).
+
+    Examples
+    --------
+    >>> from mwnav.ordering.local_search import polish_head
+    >>> pts = np.array([0, 3, 1, 2, 4])  # start 0, waypoints at 3, 1, 2, goal 4
+    >>> polish_head(np.abs(pts[:, None] - pts[None, :]).astype(float), [0, 1, 2, 3, 4])
+    ([0, 2, 3, 1, 4], 1)
+    """
+    w = _finite(np.asarray(matrix, dtype=np.float64))
+    tol = 1e-12 * max(1.0, float(np.abs(w).max(initial=0.0))) * len(w)
+    p, moves = np.asarray(seq, dtype=np.intp), 0
+    limit = len(p) - 2 if max_moves is None else max_moves
+    while moves < limit:
+        delta, move = _best_head_move(w, p, segment)
+        if not move or delta > -tol:
+            break
+        p, moves = _apply(p, move), moves + 1
+    return p.tolist(), moves
 
 
 def _apply(p: np.ndarray, move: tuple) -> np.ndarray:

@@ -10,8 +10,17 @@ from the new start change, and they are not in the table.
 :class:`OrderingPlanner` keeps that table between calls, compares the current costs among the
 remaining waypoints and the goal with the ones it was built from (exactly, inf included), and
 rebuilds only when one differs, when the goal changes, or when a waypoint that the table does
-not hold appears. Methods without a table (greedy, best_cost, probabilistic, heuristic) simply
-call :func:`~mwnav.ordering.order_waypoints`.
+not hold appears.
+
+The heuristic (``"heuristic"``, and ``"auto"`` beyond the exact limit) reuses its previous tour
+the same way: while the costs among the remaining waypoints and the goal are unchanged (always
+so for Euclidean and Manhattan costs), the previous tour without the waypoints already visited
+(its first ones) is still a near-optimal completion, so the planner starts from it and polishes
+only the moves at the new start's edge (:func:`~mwnav.ordering.local_search.polish_head`, O(n)
+per move, 0.1-0.3 ms at 50 waypoints) instead of a new 15 ms search. It searches afresh when the
+costs or the goal changed, when a waypoint is new or one left the middle of the tour (given up
+as unreachable, or passed on the way), or when the polished tour is worse than greedy.
+Greedy, best_cost and probabilistic simply call :func:`~mwnav.ordering.order_waypoints`.
 """
 
 from __future__ import annotations
@@ -23,8 +32,19 @@ import numpy as np
 from mwnav.interfaces import Cell, as_cell
 from mwnav.ordering import held_karp
 from mwnav.ordering.exact import check_size
+from mwnav.ordering.greedy import greedy_sequence
+from mwnav.ordering.heuristic import EXACT_BELOW, search
+from mwnav.ordering.local_search import polish_head
 from mwnav.ordering.methods import AUTO_EXACT_MAX, check_method, order_waypoints
-from mwnav.ordering.problem import TIE_TOL, Cost, cells, check_cost, check_gamma, cost_matrix
+from mwnav.ordering.problem import (
+    TIE_TOL,
+    Cost,
+    cells,
+    check_cost,
+    check_gamma,
+    cost_matrix,
+    path_cost,
+)
 
 __all__ = ["OrderingPlanner"]
 
@@ -44,7 +64,8 @@ class OrderingPlanner:
     Attributes
     ----------
     builds, reuses : int
-        How many calls built a new table, and how many read an existing one.
+        How many calls built a new table (or searched a new heuristic tour), and how many read
+        an existing one (or polished the previous tour).
 
     Examples
     --------
@@ -73,6 +94,9 @@ class OrderingPlanner:
         self._table: held_karp.Table | None = None
         self._waypoints: list[Cell] = []
         self._goal: Cell | None = None
+        self._tour: list[Cell] = []  # the heuristic's last order (waypoints only)
+        self._tour_costs: np.ndarray | None = None  # among its waypoints and the goal
+        self._tour_goal: Cell | None = None
 
     def _uses_table(self, n: int) -> bool:
         return self.method == "exact" or (self.method == "auto" and n <= AUTO_EXACT_MAX)
@@ -103,6 +127,10 @@ class OrderingPlanner:
         start, goal = as_cell(start, name="start"), as_cell(goal, name="goal")
         remaining, cost = cells(remaining, "remaining"), check_cost(cost)
         n = len(remaining)
+        if (self.method == "heuristic" and n >= EXACT_BELOW) or (
+            self.method == "auto" and n > AUTO_EXACT_MAX
+        ):  # below EXACT_BELOW the heuristic is the exact solver: nothing to reuse
+            return self._heuristic(start, remaining, goal, cost)
         if n == 0 or not self._uses_table(n):
             return order_waypoints(
                 start,
@@ -146,3 +174,43 @@ class OrderingPlanner:
         if len(set(index)) != len(index) or index != sorted(index):
             return None  # another order of the same waypoints decides ties differently
         return index
+
+    def _heuristic(self, start: Cell, remaining: list[Cell], goal: Cell, cost: Cost) -> list[Cell]:
+        """The heuristic's order: the previous tour polished at its head, or a new search."""
+        nodes = [start, *remaining, goal]
+        matrix = cost_matrix(nodes, cost)
+        seq = self._reused(remaining, goal, matrix)
+        if seq is not None:
+            seq, _ = polish_head(matrix, seq)
+            # the guarantee of a fresh search: never worse than greedy
+            if path_cost(matrix, seq) > path_cost(matrix, greedy_sequence(matrix)):
+                seq = None
+        if seq is None:
+            seq, _ = search(matrix, rng=self.rng)
+            self.builds += 1
+        else:
+            self.reuses += 1
+        self._tour, self._tour_goal = [nodes[i] for i in seq[1:-1]], goal
+        self._tour_costs = matrix[np.ix_(seq[1:], seq[1:])]
+        return [nodes[i] for i in seq[1:]]
+
+    def _reused(self, remaining: list[Cell], goal: Cell, matrix: np.ndarray) -> list[int] | None:
+        """The previous tour without its first waypoints (those visited) as indices into
+        ``matrix``, if it holds ``remaining`` and the costs among those and the goal are the
+        ones it was found with."""
+        if self._tour_costs is None or goal != self._tour_goal:
+            return None
+        where = {c: k for k, c in enumerate(self._tour)}
+        if len(set(remaining)) != len(remaining) or any(c not in where for c in remaining):
+            return None
+        kept = sorted(where[c] for c in remaining)  # tour positions, in tour order
+        if kept != list(range(len(self._tour) - len(kept), len(self._tour))):
+            # Not the tour minus its first waypoints: a gap in the middle, which only a new
+            # search mends well (a head polish leaves up to 2.5 % above it, measured).
+            return None
+        given = {c: k + 1 for k, c in enumerate(remaining)}  # index in matrix
+        old = [*kept, len(self._tour)]
+        idx = [given[self._tour[k]] for k in kept] + [len(matrix) - 1]
+        if not np.array_equal(self._tour_costs[np.ix_(old, old)], matrix[np.ix_(idx, idx)]):
+            return None
+        return [0, *idx]
