@@ -218,7 +218,8 @@ def plot_known_map(
     else:  # centred on 0 (no evidence either way): orange occupied, purple seen through
         lo, hi = min(float(evidence.min()), -1.0), max(float(evidence.max()), 1.0)
         norm = TwoSlopeNorm(0.0, vmin=lo, vmax=hi)
-        image = ax.imshow(evidence.T, cmap="PuOr_r", norm=norm, zorder=0, **style)
+        # Pale, so that the blocked cells (black, on top) stand out from confidently free ones.
+        image = ax.imshow(evidence.T, cmap="PuOr_r", norm=norm, alpha=0.45, zorder=0, **style)
         label = "occupancy log-odds"
     ax.figure.colorbar(image, ax=ax, shrink=0.8, label=label)
     _grid(ax, size, cs, palette)
