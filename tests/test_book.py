@@ -10,6 +10,7 @@ Screenshots go to ``artifacts/book/``. The other tests check the build's pieces 
 
 from __future__ import annotations
 
+import base64
 import importlib.util
 import io
 import os
@@ -22,6 +23,8 @@ from urllib.parse import unquote
 
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 from matplotlib.image import imread
 
 from mwnav.viz.book import WIDGET_STATE, WIDGET_VIEW, freeze_widgets
@@ -58,13 +61,8 @@ book = _load_build_module()
 def _panel_notebook() -> dict:
     """An executed notebook as nbclient saves it: one panel (VBox: slider, label, PNG image)."""
     png = io.BytesIO()
-    import matplotlib.pyplot as plt
-
-    fig = plt.figure(figsize=(1, 1))
-    fig.savefig(png, format="png")
-    plt.close(fig)
-    import base64
-
+    fig = Figure(figsize=(1, 1))
+    FigureCanvasAgg(fig).print_png(png)
     data = base64.b64encode(png.getvalue()).decode()
     models = {
         "box": {"model_name": "VBoxModel", "state": {"children": ["IPY_MODEL_s", "IPY_MODEL_d",
@@ -268,6 +266,7 @@ def test_every_lesson_and_tutorial_is_reachable_from_the_index_and_renders(site,
     missing = [p.relative_to(site) for p in expected if p.as_uri() not in linked]
     assert not missing, f"pages not linked from the index: {missing}"
     problems = []  # every page is checked, then every problem is reported at once
+    panel_figures = 0
     for path in expected:
         page = visit.open(path)
         page.wait_for_load_state("networkidle")
@@ -289,8 +288,10 @@ def test_every_lesson_and_tutorial_is_reachable_from_the_index_and_renders(site,
             problems.append(f"{name}: images that did not decode: {broken}")
         if path.parent.name == "notebooks" and not sizes:  # every lesson has a picture
             problems.append(f"{name} shows no figure")
+        panel_figures += page.locator(".mwnav-frozen-widget img").count()
         page.close()
     assert not problems, "\n".join(problems)
+    assert panel_figures >= 6, f"only {panel_figures} widget panels show their figure"  # 01-06
     assert not visit.remote, f"requests left file://: {sorted(set(visit.remote))}"
     assert not visit.failed, f"local files the pages asked for and did not find: {visit.failed}"
 
