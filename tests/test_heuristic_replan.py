@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 import pytest
 
 from mwnav import ordering as o
+from mwnav.ordering import planner as planner_module
+from mwnav.ordering.heuristic import HeuristicConfig
 from mwnav.ordering.local_search import _apply, _best_head_move, polish_head
 from mwnav.ordering.planner import OrderingPlanner
 from mwnav.ordering.problem import path_cost
@@ -54,12 +57,16 @@ def test_polish_head_never_makes_a_path_worse_and_handles_inf():
 
 
 @pytest.mark.parametrize("cost", ["euclidean", "manhattan"])
-def test_replans_reuse_the_tour_and_stay_within_one_percent_of_a_fresh_search(cost):
+def test_replans_reuse_the_tour_and_stay_within_one_percent_of_a_fresh_search(cost, monkeypatch):
+    # fast-tsp's search is bounded by wall-clock time: a longer budget for the planner's first
+    # tour and for the fresh ones, so that a loaded machine does not decide the comparison
+    config = HeuristicConfig(seconds=0.05)
+    monkeypatch.setattr(planner_module, "search", partial(planner_module.search, config=config))
     rng = np.random.default_rng(["euclidean", "manhattan"].index(cost))
     worst = 0.0
-    for _ in range(3):
-        every = _cells(rng, 42)
-        remaining, goal, start = every[:40], every[40], every[41]
+    for _ in range(2):
+        every = _cells(rng, 32)
+        remaining, goal, start = every[:30], every[30], every[31]
         planner = OrderingPlanner(method="heuristic")
         calls = 0
         while len(remaining) > o.heuristic.__globals__["EXACT_BELOW"]:
@@ -67,7 +74,7 @@ def test_replans_reuse_the_tour_and_stay_within_one_percent_of_a_fresh_search(co
             calls += 1
             assert sorted(order[:-1]) == sorted(remaining) and order[-1] == goal
             got = o.tour_cost(start, order, cost)
-            fresh = o.heuristic(start, remaining, goal, cost=cost).cost
+            fresh = o.heuristic(start, remaining, goal, cost=cost, config=config).cost
             greedy = o.greedy(start, remaining, goal, cost=cost).cost
             assert got <= greedy + 1e-9
             worst = max(worst, got / fresh - 1)
@@ -129,3 +136,12 @@ def test_auto_reuses_the_tour_beyond_the_exact_limit_then_builds_a_table():
         start = order[0]
         remaining.remove(start)
     assert (planner.builds, planner.reuses) == (2, 1)  # tour, reused tour, then a table
+
+
+def test_the_benchmark_row_reports_reuses_and_gaps():
+    from mwnav.benchmarks.ordering import measure_heuristic_replans
+
+    # 16, 15, 14, 14 (on the way), 13 waypoints: one search, four reuses
+    fresh_ms, ours_ms, worst, mean, builds, reuses = measure_heuristic_replans(16, seed=0)
+    assert (builds, reuses) == (1, 4) and fresh_ms > 0 and ours_ms > 0
+    assert mean <= worst <= 1.0

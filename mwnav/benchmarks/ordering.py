@@ -206,6 +206,45 @@ def measure_replans(n: int, *, starts: int, seed: int) -> tuple[float, float]:
     return t1 - t0, t2 - t1
 
 
+def measure_heuristic_replans(n: int, *, seed: int, size: int = 30) -> tuple[float, ...]:
+    """A mission's replans with the heuristic: the robot reaches the first waypoint each time
+    (every third replan it is on its way instead, same waypoints). Returns the median ms of a
+    fresh heuristic and of :class:`OrderingPlanner`, the largest and mean cost of the planner's
+    tours above the fresh ones (%), and the planner's builds and reuses."""
+    from mwnav.ordering.heuristic import EXACT_BELOW
+    from mwnav.ordering.planner import OrderingPlanner
+
+    rng = np.random.default_rng([seed, n, 1])
+    flat = rng.choice(size * size, n + 2, replace=False)
+    cells = [(int(c // size), int(c % size)) for c in flat]
+    remaining, goal, start = cells[:n], cells[n], cells[n + 1]
+    planner, fresh_t, ours_t, gaps, k = OrderingPlanner(method="heuristic"), [], [], [], 0
+    while len(remaining) >= EXACT_BELOW:
+        t0 = time.perf_counter()
+        fresh = ordering.heuristic(start, remaining, goal).cost
+        t1 = time.perf_counter()
+        order = planner.next_order(start, remaining, goal)
+        t2 = time.perf_counter()
+        fresh_t.append(t1 - t0)
+        ours_t.append(t2 - t1)
+        gaps.append(100 * (ordering.tour_cost(start, order) - fresh) / fresh)
+        k += 1
+        if k % 3:
+            start = order[0]
+            remaining.remove(start)
+        else:
+            x, y = order[0]
+            start = (min(size - 1, x + 1), y)
+    return (
+        1e3 * statistics.median(fresh_t),
+        1e3 * statistics.median(ours_t),
+        max(gaps),
+        statistics.mean(gaps),
+        planner.builds,
+        planner.reuses,
+    )
+
+
 def _ms(values: list[float] | None) -> str:
     if not values:
         return "—"
@@ -281,6 +320,10 @@ def main(argv: list[str] | None = None) -> int:
         "--replans", type=int, nargs="*", default=[14, 18],
         help="waypoint counts of the replanning rows, 20 starts each (default: 14 18)",
     )  # fmt: skip
+    parser.add_argument(
+        "--heuristic-replans", type=int, nargs="*", default=[30, 50, 100],
+        help="waypoint counts of the heuristic replanning rows (default: 30 50 100)",
+    )  # fmt: skip
     parser.add_argument("--repeats", type=int, default=3, help="calls per instance (default 3)")
     parser.add_argument("--instances", type=int, default=3, help="worlds per size (default 3)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the worlds (default 0)")
@@ -295,6 +338,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--sizes must lie between 1 and {ordering.MAX_EXACT}")
     if any(not 1 <= n <= 20 for n in args.replans):
         parser.error("--replans must lie between 1 and 20")
+    if any(not 13 <= n <= 400 for n in args.heuristic_replans):
+        parser.error("--heuristic-replans must lie between 13 and 400")
     if any(not 3 <= n <= 400 for n in args.large):
         parser.error("--large must lie between 3 and 400 (a 30 x 30 world's free cells)")
     t0 = time.perf_counter()
@@ -319,6 +364,22 @@ def main(argv: list[str] | None = None) -> int:
             scratch, reused = measure_replans(n, starts=20, seed=args.seed)
             cells = [str(n), "20", f"{1e3 * scratch:.0f}", f"{1e3 * reused:.0f}"]
             lines.append(_line([*cells, f"{scratch / reused:.1f}"]))
+        print("\n".join(lines) + "\n")
+    if args.heuristic_replans:
+        head = ["n", "replans", "fresh heuristic ms", "OrderingPlanner ms", "x faster"]
+        head += ["max % above fresh", "mean % above fresh", "builds / reuses"]
+        lines = [
+            "Heuristic replanning on 30 x 30 worlds: the first waypoint reached each time, or "
+            "every third replan on the way there",
+            "",
+            _line(head),
+            "|" + "---|" * len(head),
+        ]
+        for n in args.heuristic_replans:
+            fresh, ours, worst, mean, builds, reuses = measure_heuristic_replans(n, seed=args.seed)
+            cells = [str(n), str(builds + reuses), f"{fresh:.3g}", f"{ours:.3g}"]
+            cells += [f"{fresh / ours:.0f}", f"{worst:.2f}", f"{mean:.2f}", f"{builds} / {reuses}"]
+            lines.append(_line(cells))
         print("\n".join(lines) + "\n")
     print(
         f"{args.instances} worlds per n (seed {args.seed}), {args.repeats} calls each "

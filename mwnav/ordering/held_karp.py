@@ -19,6 +19,17 @@ whatever the exact values. Several that close (exact ties are common on grids) a
 float64, recomputed from the costs along the few states the float32 table cannot rule out, or,
 if those are too many, on a float64 table of the remaining waypoints. Integer costs with sums
 below 2^24 are exact in float32 and compared directly.
+
+Why numpy, not a compiled kernel. Measured on the 2-core project machine under load (load
+average about 8): two numba kernels of the same recurrence (``@njit``, float32, a dense
+``2^n x n`` table, rows pushed forwards or pulled backwards) took 0.07 ms at 10 waypoints (this
+module's build 0.2 ms, fast-tsp's whole solve 0.05 ms), but 30-44 ms at 16 and 690-770 ms at 20
+(numpy 26-40 and 610-870 ms; fast-tsp 13-22 and 410-500 ms). From 16 waypoints the table's
+memory traffic, not the interpreter, sets the time, and the compact layout of
+:mod:`~mwnav.ordering.tables` moves less of it. numba would also add 0.5-1.2 s of import and a
+2-3 s first compile (cached afterwards) to every process that plans, which is more than the
+whole planning stage of a mission, so the solver stays in numpy; its per-layer call overhead
+(tens of microseconds a layer) is what remains between it and fast-tsp below 14 waypoints.
 """
 
 from __future__ import annotations
