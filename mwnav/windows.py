@@ -243,14 +243,18 @@ def heading_change(window: ArrayLike) -> float:
     return float(np.abs(np.diff(yaw)).sum())
 
 
-def resample_window(window: ArrayLike, spacing: float, horizon: int) -> np.ndarray:
+def resample_window(
+    window: ArrayLike, spacing: float, horizon: int, *, start: float = 0.0
+) -> np.ndarray:
     """Resample a reference window at equal arc-length ``spacing``: ``horizon`` points (x, y, yaw).
 
     Beyond the paper: its windows are consecutive path points, whatever their spacing, so with
     sparse points (adaptive resolution on a straight run: 0.5 m apart) stage k of the MPC is asked
     to be k * 0.5 m ahead, several times what the robot can drive in k steps. Spacing the points
     at ``cruise_speed * dt`` makes the references reachable in time. Each new point takes the yaw
-    of the segment it lies on; past the end the last point is repeated.
+    of the segment it lies on; past the end the last point is repeated. ``start`` (m) shifts the
+    first point along the window: a window that begins at the robot's projection onto the path
+    and ``start = spacing`` asks the next state to be one step ahead of where the robot is.
 
     Examples
     --------
@@ -272,7 +276,7 @@ def resample_window(window: ArrayLike, spacing: float, horizon: int) -> np.ndarr
     if not spacing > 0 or horizon < 1:
         raise ValueError(f"spacing must be > 0 and horizon >= 1, got {spacing} and {horizon}")
     arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(window[:, :2], axis=0).T))]
-    s = np.minimum(spacing * np.arange(horizon), arc[-1])
+    s = np.minimum(start + spacing * np.arange(horizon), arc[-1])
     on = np.clip(np.searchsorted(arc, s, side="right") - 1, 0, len(window) - 1)
     x, y = np.interp(s, arc, window[:, 0]), np.interp(s, arc, window[:, 1])
     return np.column_stack([x, y, window[on, 2]])

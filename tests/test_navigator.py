@@ -151,3 +151,15 @@ def test_path_length_ordering_cost_also_completes_the_mission():
     config = MissionConfig(navigator=NavigatorConfig(ordering_cost="path"))
     result = simulate(config_world, config=config, features=Features(), max_time=120.0)
     assert result.metrics.success
+
+
+def test_the_speed_asked_for_does_not_chatter_on_a_straight_run():
+    # The resampled references start from the robot's own place on the path: measured from the
+    # next path point instead, they jump as the robot passes each point, and v with them.
+    world = GridWorld(8, (0, 0), (7, 0), [], [])
+    result = simulate(world, max_time=60.0)
+    assert result.metrics.success
+    v, t = result.log.v, result.log.t
+    cruise = (t > 3.0) & (t < t[-1] - 3.0)
+    assert cruise.sum() > 10
+    assert np.abs(np.diff(v[cruise])).max() < 0.05
