@@ -27,6 +27,7 @@ import socket
 import subprocess
 import time
 import urllib.request
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -78,30 +79,48 @@ def _api(url: str, token: str, *, method: str = "GET") -> object:
     return json.loads(body) if body else None
 
 
-def _descendants(pid: int) -> set[int]:
-    """Every process below ``pid`` (read from /proc: kernels run in sessions of their own)."""
+def _stat(pid: int) -> list[str] | None:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+
+
+def _descendants(pid: int) -> set[tuple[int, str]]:
+    """Every process below ``pid``, as (pid, start time).
+
+    Read from /proc: kernels, and any server they start, run in sessions of their own. The start
+    time tells a process from a later one that was given the same pid.
+    """
     children: dict[int, list[int]] = {}
     for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+        fields = _stat(int(stat.parent.name))
+        if fields:
+            children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
     found, todo = set(), [pid]
     while todo:
         for child in children.get(todo.pop(), []):
-            if child not in found:
-                found.add(child)
+            fields = _stat(child)
+            if fields and (child, fields[19]) not in found:
+                found.add((child, fields[19]))
                 todo.append(child)
     return found
 
 
-def _alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
+def _alive(process: tuple[int, str]) -> bool:
+    """Whether that very process (pid and start time) still runs (a zombie does not)."""
+    fields = _stat(process[0])
+    return bool(fields) and fields[19] == process[1] and fields[0] != "Z"
+
+
+@dataclass(frozen=True)
+class Lab:
+    """The running server: its URL, token, process id, and the processes seen below it."""
+
+    base: str
+    token: str
+    pid: int
+    seen: set[tuple[int, str]]
 
 
 @pytest.fixture(scope="module")
@@ -138,6 +157,7 @@ def lab(tmp_path_factory):
         cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
     )  # fmt: skip
     base = f"http://127.0.0.1:{port}"
+    seen: set[tuple[int, str]] = set()  # every process seen below the server (kernels, ...)
     try:
         deadline = time.monotonic() + 120
         while True:
@@ -149,26 +169,29 @@ def lab(tmp_path_factory):
                     log.flush()
                     pytest.fail(f"`make lab` did not serve {base}:\n{_tail(home / 'lab.log')}")
                 time.sleep(0.5)
-        yield base, token
+        yield Lab(base, token, server.pid, seen)
     finally:
-        processes = _descendants(server.pid)
+        processes = seen | _descendants(server.pid)
         try:  # the server's own shutdown also shuts down every kernel it started
             _api(f"{base}/api/shutdown", token, method="POST")
             server.wait(timeout=30)
         except (OSError, subprocess.TimeoutExpired):
             pass
         processes |= _descendants(server.pid)
-        for pid in [server.pid, *processes]:
-            if _alive(pid):
+        if server.poll() is None:
+            os.kill(server.pid, signal.SIGKILL)
+        for process in processes:
+            if _alive(process):
                 try:
-                    os.kill(pid, signal.SIGKILL)
+                    os.kill(process[0], signal.SIGKILL)
                 except ProcessLookupError:
                     pass
         server.wait(timeout=10)
         log.close()
         saved = [nb.name for nb in NOTEBOOKS if _strip_outputs(nb)]
         assert not saved, f"JupyterLab saved outputs into {saved} (stripped again)"
-        left = [pid for pid in processes if _alive(pid)]
+        time.sleep(0.5)
+        left = sorted(pid for pid, start in processes if _alive((pid, start)))
         assert not left, f"processes left behind by `make lab`: {left}"
         from mwnav.viz import running_meshcat_servers
 
@@ -305,7 +328,7 @@ def _interact(page, panel) -> str:
 
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=[nb.stem for nb in NOTEBOOKS])
 def test_notebook_runs_and_its_panels_respond_in_jupyterlab(lab, browser, notebook):
-    base, token = lab
+    base, token = lab.base, lab.token
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     context = browser.new_context(viewport=WINDOW)
     page = context.new_page()
@@ -325,6 +348,9 @@ def test_notebook_runs_and_its_panels_respond_in_jupyterlab(lab, browser, notebo
         assert not errors, f"{notebook.name} shows errors after Run All:\n" + "\n".join(errors)
 
         figures = page.evaluate(JS_FIGURES)
+        # Every lesson draws with matplotlib: none inline means the kernel got a non-inline
+        # backend (e.g. MPLBACKEND=Agg inherited from the shell that started JupyterLab).
+        assert figures, f"{notebook.name} shows no matplotlib figure after Run All"
         broken = [f for f in figures if f["natural"] <= 0]
         assert not broken, f"{len(broken)} of {len(figures)} figures were not rendered"
 
@@ -378,5 +404,6 @@ def test_notebook_runs_and_its_panels_respond_in_jupyterlab(lab, browser, notebo
             f.write(line + "\n")
     finally:
         context.close()
+        lab.seen.update(_descendants(lab.pid))  # before its kernel goes: what it started
         for session in _api(f"{base}/api/sessions", token):  # one kernel at a time
             _api(f"{base}/api/sessions/{session['id']}", token, method="DELETE")
