@@ -7,7 +7,10 @@ Every ``main`` reads the same: parse the options, build the tasks, and hand them
 :func:`mwnav.experiments.command.run_experiment` (run, aggregate, write, record).
 :mod:`mwnav.experiments.runner` runs the tasks on local processes or a Dask cluster and resumes
 an interrupted run; :mod:`mwnav.experiments.report` writes the CSV, markdown and figures;
-:mod:`mwnav.experiments.paper` holds the published numbers printed beside ours.
+:mod:`mwnav.experiments.paper` holds the published numbers printed beside ours;
+:mod:`mwnav.experiments.costs` the distances the ordering experiments rank by (grid steps on the
+true obstacle map, the paper's reading, or the straight and Manhattan lines);
+:mod:`mwnav.experiments.profiles` Table I's two settings profiles (mwnav's, the authors').
 """
 
 from __future__ import annotations
