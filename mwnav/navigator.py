@@ -37,6 +37,7 @@ from mwnav.navigator_targets import TargetPlanner
 from mwnav.paths import (
     nearest_index,
     point_window,
+    project_onto_path,
     reference_window,
     resample_window,
 )
@@ -289,7 +290,9 @@ class Navigator:
                 # Measured from the robot's own place on the path, not from the next path point:
                 # that point jumps as the robot passes it, and the speed asked for with it.
                 spacing = self.config.cruise_speed * self.mpc.config.dt
-                here = np.r_[_projection(self.path.points, self.progress, pose[:2]), window[0, 2]]
+                here = np.r_[
+                    project_onto_path(self.path.points, self.progress, pose[:2]), window[0, 2]
+                ]
                 window = resample_window(np.vstack([here, window]), spacing, horizon, start=spacing)
         self.window = window
         # Reference speed along distinct points, zero where the window is padded with its end,
@@ -390,18 +393,3 @@ class Navigator:
         event = Event(self._t, kind, cell, detail)
         self.events.append(event)
         self._tick_events.append(event)
-
-
-def _projection(points: np.ndarray, k: int, xy: np.ndarray) -> np.ndarray:
-    """The point nearest to ``xy`` on the two path segments around point ``k``."""
-    best, best_d = points[k], math.inf
-    for a, b in ((k - 1, k), (k, k + 1)):
-        if a < 0 or b >= len(points):
-            continue
-        seg = points[b] - points[a]
-        t = float(np.clip(np.dot(xy - points[a], seg) / max(np.dot(seg, seg), 1e-12), 0.0, 1.0))
-        q = points[a] + t * seg
-        d = float(np.hypot(*(q - xy)))
-        if d < best_d:
-            best, best_d = q, d
-    return best

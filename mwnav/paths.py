@@ -25,6 +25,7 @@ from mwnav.windows import (
     heading_change,
     nearest_index,
     point_window,
+    project_onto_path,
     reference_window,
     resample_window,
 )
@@ -36,6 +37,7 @@ __all__ = [
     "heading_change",
     "nearest_index",
     "point_window",
+    "project_onto_path",
     "reference_window",
     "resample_window",
 ]

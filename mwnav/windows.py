@@ -28,6 +28,7 @@ __all__ = [
     "heading_change",
     "nearest_index",
     "point_window",
+    "project_onto_path",
     "reference_window",
     "resample_window",
 ]
@@ -280,3 +281,30 @@ def resample_window(
     on = np.clip(np.searchsorted(arc, s, side="right") - 1, 0, len(window) - 1)
     x, y = np.interp(s, arc, window[:, 0]), np.interp(s, arc, window[:, 1])
     return np.column_stack([x, y, window[on, 2]])
+
+
+def project_onto_path(points: np.ndarray, k: int, xy: ArrayLike) -> np.ndarray:
+    """The point nearest to ``xy`` on the two path segments around point ``k``.
+
+    Where the robot is along the path, continuously: the resampled reference window starts here.
+
+    Examples
+    --------
+    >>> pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    >>> project_onto_path(pts, 1, (0.4, 0.2)).tolist()
+    [0.4, 0.0]
+    >>> project_onto_path(pts, 1, (1.3, 0.6)).tolist()
+    [1.0, 0.6]
+    """
+    xy = np.asarray(xy, dtype=float)
+    best, best_d = points[k], math.inf
+    for a, b in ((k - 1, k), (k, k + 1)):
+        if a < 0 or b >= len(points):
+            continue
+        seg = points[b] - points[a]
+        t = float(np.clip(np.dot(xy - points[a], seg) / max(np.dot(seg, seg), 1e-12), 0.0, 1.0))
+        q = points[a] + t * seg
+        d = float(np.hypot(*(q - xy)))
+        if d < best_d:
+            best, best_d = q, d
+    return best
