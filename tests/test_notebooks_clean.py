@@ -16,7 +16,7 @@ import pytest
 
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 PATHS = sorted(NOTEBOOKS.glob("*.ipynb"))
-# The six lessons of issue 5 (07 belongs to the experiments issue and is checked when present).
+# The six lessons (07, the reproduction of the paper, is checked when present).
 LESSONS = (
     "01_worlds_and_mapping",
     "02_choosing_the_next_waypoint",

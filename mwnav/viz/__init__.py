@@ -13,11 +13,7 @@
 
 from __future__ import annotations
 
-# --- offline HTML and notebook display (mwnav/viz/html.py) ---
-from mwnav.viz.html import LiveScene as LiveScene
-from mwnav.viz.html import MeshcatUnavailable as MeshcatUnavailable
 from mwnav.viz.html import mission_html as mission_html
-from mwnav.viz.html import running_meshcat_servers as running_meshcat_servers
 from mwnav.viz.html import show_html as show_html
 from mwnav.viz.html import show_mission as show_mission
 from mwnav.viz.html import show_world as show_world
@@ -25,6 +21,11 @@ from mwnav.viz.html import static_html as static_html
 from mwnav.viz.html import world_html as world_html
 from mwnav.viz.html import write_html as write_html
 from mwnav.viz.html import write_mission_html as write_mission_html
+
+# --- offline HTML and notebook display (mwnav/viz/html.py), a live server (live.py) ---
+from mwnav.viz.live import LiveScene as LiveScene
+from mwnav.viz.live import MeshcatUnavailable as MeshcatUnavailable
+from mwnav.viz.live import running_meshcat_servers as running_meshcat_servers
 
 # --- plots (mwnav/viz/plots.py) ---
 from mwnav.viz.plots import FIG1 as FIG1

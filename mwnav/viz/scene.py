@@ -4,7 +4,7 @@ meshcat's :class:`~meshcat.Visualizer` draws into a "window". :class:`SceneRecor
 :mod:`mwnav.viz.recorder`, re-exported here) is one that keeps the scene tree in-process, exactly
 as ``meshcat-server`` would, so a scene is built in a plain Python process: no subprocess, no
 port, nothing to clean up. :mod:`mwnav.viz.html` turns a recording into a page, and offers the
-live view (:class:`~mwnav.viz.html.LiveScene`) for when a server is wanted.
+live view (:class:`~mwnav.viz.live.LiveScene`) for when a server is wanted.
 
 The same drawing functions, :func:`draw_world` and :func:`draw_mission`, serve both windows
 (the recorder and the live view).
