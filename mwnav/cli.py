@@ -101,6 +101,10 @@ def main(argv: list[str] | None = None) -> int:
     if argv and argv[0] in ("-h", "--help"):
         print(_usage())
         return 0
+    if argv and argv[0] == "bench":
+        names = ", ".join(name.split()[1] for name in COMMANDS if name.startswith("bench "))
+        what = f"unknown benchmark {argv[1]!r}:" if len(argv) > 1 else "which benchmark?"
+        return fail("mwnav bench", f"{what} choose one of {names} (mwnav bench NAME --help)")
     if argv:
         return fail("mwnav", f"unknown command {' '.join(argv[:2])!r}: see mwnav --help")
     print(_usage(), file=sys.stderr)

@@ -55,6 +55,7 @@ __all__ = [
     "output_dir",
     "output_file",
     "prepare_outputs",
+    "scheduler_address",
     "shown",
 ]
 
@@ -264,3 +265,22 @@ def fail(prog: str, message: str) -> int:
 def namespace_outputs(args: Any, flags: Iterable[str]) -> dict[str, Path | None]:
     """``{"--png": args.png, ...}`` for the given flag names that ``args`` has."""
     return {f: getattr(args, f.lstrip("-").replace("-", "_"), None) for f in flags}
+
+
+def scheduler_address(text: str) -> str:
+    """A Dask scheduler address ``tcp://host:port`` (or ``host:port``), checked before any work.
+
+    Examples
+    --------
+    >>> scheduler_address("tcp://10.0.0.5:8786")
+    'tcp://10.0.0.5:8786'
+    >>> scheduler_address("foo")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be an address tcp://host:port, got 'foo'
+    """
+    rest = text.split("://", 1)[1] if "://" in text else text
+    host, _, port = rest.rpartition(":")
+    if not (host and port.isdigit() and 0 < int(port) < 65536 and text.count("://") <= 1):
+        raise argparse.ArgumentTypeError(f"must be an address tcp://host:port, got {shown(text)}")
+    return text

@@ -201,7 +201,7 @@ class Metrics:
         """The metrics as an aligned two-column text table, for the CLI."""
         rows = [
             ("success", str(self.success)),
-            ("waypoints reached", f"{len(self.reached)}"),
+            ("targets reached (waypoints + goal)", f"{len(self.reached)}"),
             ("unreachable", ", ".join(map(str, self.unreachable)) or "none"),
             ("collisions", f"{self.collisions}"),
             ("cross-track error RMS (m)", f"{self.cte_rms:.4f}"),

@@ -36,7 +36,7 @@ from mwnav.mpc import MPCConfig
 from mwnav.navigator import Navigator, NavigatorConfig, navigation_mpc
 from mwnav.robot import DiffDrive
 from mwnav.sim import SimConfig, Simulator
-from mwnav.world import GridWorld, check_fits
+from mwnav.world import GridWorld, check_fits, check_seed
 
 __all__ = ["MissionConfig", "MissionResult", "Trajectory", "simulate"]
 
@@ -231,6 +231,12 @@ def simulate(
         raise TypeError(f"max_time must be a number of seconds, got {type(max_time).__name__}")
     if not 0 < max_time < float("inf"):  # NaN fails this too
         raise ValueError(f"max_time must be finite and > 0 seconds, got {max_time}")
+    kinds = {"config": (config, MissionConfig), "features": (features, Features),
+             "mpc": (mpc, MPCConfig)}  # fmt: skip
+    for name, (value, kind) in kinds.items():
+        if value is not None and not isinstance(value, kind):
+            raise TypeError(f"{name} must be a {kind.__name__} or None, got {type(value).__name__}")
+    check_seed(seed)
     config = config or MissionConfig()
     check_fits(world, config.robot)  # cells narrower than the robot: contacts on every corridor
     mpc = mpc or navigation_mpc()

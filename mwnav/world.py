@@ -17,7 +17,6 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-import networkx as nx
 import numpy as np
 
 from mwnav.interfaces import Cell
@@ -31,6 +30,7 @@ from mwnav.world_json import (
     read_text,
     short,
 )
+from mwnav.world_random import MAX_SIZE, check_seed, draw_layout, reachable_cells
 
 __all__ = [
     "CELL_SIZE_RANGE",
@@ -42,12 +42,12 @@ __all__ = [
     "cell_center",
     "cell_of",
     "check_fits",
+    "check_seed",
 ]
 
 
 _JSON_KEYS = ("size", "start", "goal", "waypoints", "obstacles", "cell_size")
 
-MAX_SIZE = 200  #: cells per side; why, in :class:`GridWorld`
 CELL_SIZE_RANGE = (0.1, 100.0)  #: metres; why, in :class:`GridWorld`
 MAX_LISTED = 2 * MAX_SIZE**2  #: obstacle entries: each cell twice; ~1 s to check them all
 
@@ -242,7 +242,7 @@ class GridWorld(_Grid):
 
     def reachable(self) -> frozenset[Cell]:
         """Free cells reachable from the start through 4-connected free cells (ground truth)."""
-        return _flood(self.size, self.obstacles, self.start)
+        return reachable_cells(self.size, self.obstacles, self.start)
 
     def unreachable(self) -> list[Cell]:
         """Waypoints (in their order), then the goal, that no free 4-connected path reaches.
@@ -264,12 +264,13 @@ class GridWorld(_Grid):
         *,
         size: int = 10,
         n_waypoints: int = 10,
-        n_obstacles: int | tuple[int, int] = (25, 35),
+        n_obstacles: int | tuple[int, int] | None = None,
     ) -> GridWorld:
         """A random world as in the paper's experiments (Section V-C).
 
         Start ``(0, 0)``, goal ``(size-1, size-1)``, an obstacle count drawn uniformly from the
-        inclusive range ``n_obstacles``, waypoints on distinct free cells. Obstacle layouts are
+        inclusive range ``n_obstacles`` (default: the paper's 25-35 per 100 cells, so 25-35 in
+        its 10 x 10 worlds), waypoints on distinct free cells. Obstacle layouts are
         redrawn until the goal and at least ``n_waypoints`` free cells are reachable from the
         start; the waypoints are then drawn among the reachable cells, so every waypoint and the
         goal can be reached. Same seed, same world (``numpy.random.default_rng(seed)``).
@@ -282,42 +283,10 @@ class GridWorld(_Grid):
         >>> world == mwnav.GridWorld.random(7)
         True
         """
-        if not (_is_int(size) and 2 <= size <= MAX_SIZE):
-            raise ValueError(f"size must be an int from 2 to {MAX_SIZE}, got {short(size)}")
-        if not (_is_int(n_waypoints) and n_waypoints >= 0):
-            raise ValueError(f"n_waypoints must be an int >= 0, got {short(n_waypoints)}")
-        try:
-            lo, hi = (n_obstacles, n_obstacles) if _is_int(n_obstacles) else tuple(n_obstacles)
-        except (TypeError, ValueError):
-            lo = hi = None
-        if not (_is_int(lo) and _is_int(hi) and 0 <= lo <= hi):
-            raise ValueError(
-                f"n_obstacles must be an int or a range (lo, hi), 0 <= lo <= hi, "
-                f"got {short(n_obstacles)}"
-            )
-        if lo + n_waypoints + 2 > size * size:
-            raise ValueError(
-                f"a {size}x{size} grid has no room for {lo} obstacles, {n_waypoints} waypoints, "
-                "start and goal: use fewer obstacles or waypoints or a larger size"
-            )
-        rng = np.random.default_rng(seed)
-        start, goal = (0, 0), (size - 1, size - 1)
-        cells = [(i, j) for i in range(size) for j in range(size) if (i, j) not in (start, goal)]
-        # Fewer draws above 63 x 63, so that an impossible request fails in seconds, not minutes.
-        draws = max(100, min(1000, 4_000_000 // (size * size)))
-        for _ in range(draws):
-            count = int(rng.integers(lo, hi + 1))
-            picks = rng.choice(len(cells), size=min(count, len(cells)), replace=False)
-            obstacles = frozenset(cells[k] for k in picks)
-            seen = _flood(size, obstacles, start)
-            free = [c for c in cells if c in seen]  # grid order keeps it reproducible
-            if goal in seen and len(free) >= n_waypoints:
-                chosen = rng.choice(len(free), size=n_waypoints, replace=False)
-                return cls(size, start, goal, [free[k] for k in chosen], obstacles)
-        raise ValueError(
-            f"no {size}x{size} world with {lo}-{hi} obstacles left {n_waypoints} waypoints and the "
-            f"goal reachable in {draws} draws: use fewer obstacles"
+        start, goal, waypoints, obstacles = draw_layout(
+            seed, size=size, n_waypoints=n_waypoints, n_obstacles=n_obstacles
         )
+        return cls(size, start, goal, waypoints, obstacles)
 
     # --- JSON ----------------------------------------------------------------------------------
     def to_json(self) -> str:
@@ -382,12 +351,3 @@ use cells of at least 0.54 m
             f"cell_size {world.cell_size:g} m is narrower than the robot "
             f"(diameter {diameter:g} m): use cells of at least {diameter:g} m"
         )
-
-
-def _flood(size: int, blocked: frozenset[Cell], start: Cell) -> frozenset[Cell]:
-    """The free cells 4-connected to ``start`` (empty when ``start`` itself is blocked)."""
-    if start in blocked:
-        return frozenset()
-    grid = nx.grid_2d_graph(size, size)
-    grid.remove_nodes_from(blocked)
-    return frozenset(nx.node_connected_component(grid, start))

@@ -170,3 +170,17 @@ def test_time_consistent_window_option_completes_with_the_rti_solver():
     config = MissionConfig(navigator=NavigatorConfig(resample_window=True))
     result = simulate(_regression_world(), mpc=MPCConfig(solver="rti"), config=config)
     assert result.metrics.success and result.metrics.cte_rms < 0.06
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"config": "x"}, "config must be a MissionConfig"),
+        ({"features": "x"}, "features must be a Features"),
+        ({"mpc": "ipopt"}, "mpc must be a MPCConfig"),
+        ({"seed": -1}, "seed must be an int >= 0"),
+    ],
+)
+def test_simulate_names_a_bad_argument(kwargs, words):
+    with pytest.raises((TypeError, ValueError), match=words):
+        simulate(_regression_world(), **kwargs)

@@ -292,3 +292,16 @@ def test_lists_are_read_only_up_to_their_limits():
         GridWorld(5, (0, 0), (4, 4), itertools.cycle([(1, 1), (2, 2)]))
     world = GridWorld(5, (0, 0), (4, 4), [], [(2, 2)] * MAX_LISTED)  # repeats are fine
     assert world.obstacles == {(2, 2)}
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, "a", True])
+def test_random_refuses_a_bad_seed_by_name(seed):
+    with pytest.raises(ValueError, match="seed must be an int >= 0"):
+        GridWorld.random(seed)
+
+
+def test_random_scales_the_paper_density_with_the_area():
+    assert 25 <= len(GridWorld.random(0).obstacles) <= 35
+    big = GridWorld.random(0, size=20, n_waypoints=20)
+    assert 100 <= len(big.obstacles) <= 140 and len(big.waypoints) == 20
+    assert len(GridWorld.random(0, size=5, n_waypoints=3).obstacles) <= 9

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mwnav.cli_checks import scheduler_address
 from mwnav.experiments.command import record_run
 from mwnav.experiments.report import markdown_table, write_csv
 from mwnav.experiments.runner import Scalar, Task, run_tasks
@@ -299,7 +300,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--solver", choices=SOLVERS, default="rti", help="MPC solver (default rti)")
     p.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
-    p.add_argument("--scheduler", help="run on a Dask cluster at this address (tcp://host:port)")
+    p.add_argument(
+        "--scheduler",
+        type=scheduler_address,
+        help="run on a Dask cluster at this address (tcp://host:port)",
+    )
     p.add_argument(
         "--first-seed",
         type=int,

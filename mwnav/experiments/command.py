@@ -21,7 +21,14 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
-from mwnav.cli_checks import float_range, int_range, one_line_errors, output_dir, prepare_outputs
+from mwnav.cli_checks import (
+    float_range,
+    int_range,
+    one_line_errors,
+    output_dir,
+    prepare_outputs,
+    scheduler_address,
+)
 from mwnav.experiments.report import write_csv
 from mwnav.experiments.runner import RunReport, Scalar, Task, run_tasks
 
@@ -64,7 +71,9 @@ def add_run_arguments(
         "--jobs", type=int_range(1, MAX_JOBS), default=1, help="local worker processes (default 1)"
     )
     parser.add_argument(
-        "--scheduler", help="run on a Dask cluster at this address (tcp://host:port)"
+        "--scheduler",
+        type=scheduler_address,
+        help="run on a Dask cluster at this address (tcp://host:port)",
     )
     parser.add_argument(
         "--out", type=output_dir, default=Path(out), help=f"output folder (default {out})"
