@@ -270,9 +270,7 @@ def _fmt_time(seconds: float) -> str:
     return f"{seconds:.2g}" if seconds < 0.01 else f"{seconds:.3f}"
 
 
-def markdown(
-    table: Sequence[dict], *, gamma: float, cost: str = "hops", note: str = ""
-) -> str:
+def markdown(table: Sequence[dict], *, gamma: float, cost: str = "hops", note: str = "") -> str:
     """Table II with the paper's values in the column beside ours."""
     by = {(r["waypoints"], r["method"]): r for r in table}
     header = ["N (start+goal incl.)"]
