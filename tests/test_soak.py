@@ -178,8 +178,10 @@ def test_worst_worlds_crashes_then_timeouts_then_failures_then_cte():
 
 
 def test_replay_command_names_a_non_default_solver():
-    row = {"world_seed": 7000003, "noise": "realistic", "solver": "rti"}
-    assert soak.replay_command(row) == "mwnav run --seed 7000003 --noise realistic --solver rti"
+    row = {"world_seed": 7000003, "noise": "realistic", "solver": "ipopt"}
+    assert soak.replay_command(row) == "mwnav run --seed 7000003 --noise realistic --solver ipopt"
+    row["solver"] = "rti"  # mwnav run's default
+    assert soak.replay_command(row) == "mwnav run --seed 7000003 --noise realistic"
 
 
 @pytest.mark.parametrize(

@@ -200,11 +200,14 @@ def replay_command(row: dict) -> str:
     Examples
     --------
     >>> from mwnav.benchmarks.soak import replay_command
-    >>> replay_command({"world_seed": 7000004, "noise": "harsh", "solver": "ipopt"})
+    >>> replay_command({"world_seed": 7000004, "noise": "harsh", "solver": "rti"})
     'mwnav run --seed 7000004 --noise harsh'
+    >>> replay_command({"world_seed": 7000004, "noise": "none", "solver": "ipopt"})
+    'mwnav run --seed 7000004 --noise none --solver ipopt'
     """
     command = f"mwnav run --seed {row['world_seed']} --noise {row['noise']}"
-    return command + ("" if row["solver"] == "ipopt" else f" --solver {row['solver']}")
+    # rti is mwnav run's default solver: name only the others.
+    return command + ("" if row["solver"] == "rti" else f" --solver {row['solver']}")
 
 
 def _total(rows: list[dict], column: str) -> int:
