@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mwnav.experiments import fig6, fig7, paper, table1, table2
-from mwnav.experiments.runner import ResultsMismatch, Task, run_tasks
+from mwnav.experiments.runner import ResultsMismatch, RunTask, run_tasks
 
 # Columns that depend on the wall clock; everything else must match exactly across backends.
 TIMING = {
@@ -37,15 +37,15 @@ def _table2(out, *extra):
 
 # --- the task record -------------------------------------------------------------------------
 def test_task_seed_depends_on_fields_only():
-    a = Task.make("table2", 4, repeat=2, method="probabilistic", n=9, gamma=2.0)
-    b = Task.make("table2", 4, repeat=2, gamma=2.0, n=9, method="probabilistic")
-    c = Task.make("table2", 4, repeat=3, method="probabilistic", n=9, gamma=2.0)
+    a = RunTask.make("table2", 4, repeat=2, method="probabilistic", n=9, gamma=2.0)
+    b = RunTask.make("table2", 4, repeat=2, gamma=2.0, n=9, method="probabilistic")
+    c = RunTask.make("table2", 4, repeat=3, method="probabilistic", n=9, gamma=2.0)
     assert a == b and a.seed == b.seed and a.seed != c.seed
     assert a.rng().integers(1 << 30) == b.rng().integers(1 << 30)
     with pytest.raises(ValueError, match="world_seed"):
-        Task.make("table2", -1)
+        RunTask.make("table2", -1)
     with pytest.raises(ValueError, match="scalar"):
-        Task.make("table2", 0, cells=[1, 2])
+        RunTask.make("table2", 0, cells=[1, 2])
 
 
 # --- Table II: backends, resume, accuracy, the paper's columns ---------------------------------
@@ -104,7 +104,8 @@ def test_bcp_worlds_limits_best_cost_only_at_large_n():
 
 def test_resume_recomputes_only_missing_and_torn_rows(tmp_path):
     tasks = [
-        Task.make("table2", s, method="greedy", n=6, gamma=0.0, cost="euclidean") for s in range(4)
+        RunTask.make("table2", s, method="greedy", n=6, gamma=0.0, cost="euclidean")
+        for s in range(4)
     ]
     path = tmp_path / "tasks.csv"
     first = run_tasks(tasks[:3], table2.run_task, path)
@@ -114,7 +115,7 @@ def test_resume_recomputes_only_missing_and_torn_rows(tmp_path):
     assert (first.computed, second.computed, second.skipped) == (3, 2, 2)
     assert [r["tour_cost"] for r in second.rows[:3]] == [r["tour_cost"] for r in first.rows]
     with pytest.raises(ResultsMismatch, match="another --out"):
-        run_tasks([Task.make("other", 0, x=1)], table2.run_task, path)
+        run_tasks([RunTask.make("other", 0, x=1)], table2.run_task, path)
 
 
 @pytest.mark.slow

@@ -31,7 +31,7 @@ import numpy as np
 from mwnav.cli_checks import scheduler_address
 from mwnav.experiments.command import record_run
 from mwnav.experiments.report import markdown_table, write_csv
-from mwnav.experiments.runner import Scalar, Task, run_tasks
+from mwnav.experiments.runner import RunTask, Scalar, run_tasks
 from mwnav.sim.noise import NOISE_PRESETS
 
 __all__ = [
@@ -62,7 +62,7 @@ class _Timeout(Exception):
 
 def soak_tasks(
     seeds: Sequence[int], noises: Sequence[str], *, solver: str, timeout: float, world: str
-) -> list[Task]:
+) -> list[RunTask]:
     """One task per (noise level, world seed), noise levels outermost.
 
     Examples
@@ -75,7 +75,7 @@ def soak_tasks(
     if world not in _WORLDS:
         raise ValueError(f"world must be one of {sorted(_WORLDS)}, got {world!r}")
     return [
-        Task.make(
+        RunTask.make(
             "soak", seed, noise=noise, solver=solver, timeout_s=float(timeout), world_kind=world
         )
         for noise in noises
@@ -89,7 +89,7 @@ def _one_line(text: str, limit: int = 300) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def run_mission(task: Task) -> dict[str, Scalar]:
+def run_mission(task: RunTask) -> dict[str, Scalar]:
     """Run one soak mission and return its row; never raises for a crash or a timeout.
 
     Columns: ``success``, ``collisions``, ``targets`` (waypoints and goal the ground truth can

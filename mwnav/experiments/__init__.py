@@ -15,6 +15,6 @@ true obstacle map, the paper's reading, or the straight and Manhattan lines);
 
 from __future__ import annotations
 
-from mwnav.experiments.runner import RunReport, Task, run_tasks
+from mwnav.experiments.runner import RunReport, RunTask, run_tasks
 
-__all__ = ["RunReport", "Task", "run_tasks"]
+__all__ = ["RunReport", "RunTask", "run_tasks"]

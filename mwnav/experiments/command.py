@@ -30,7 +30,7 @@ from mwnav.cli_checks import (
     scheduler_address,
 )
 from mwnav.experiments.report import write_csv
-from mwnav.experiments.runner import RunReport, Scalar, Task, run_tasks
+from mwnav.experiments.runner import RunReport, RunTask, Scalar, run_tasks
 
 __all__ = [
     "GAMMAS",
@@ -167,10 +167,10 @@ def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> a
 
 
 def sweep_tasks(
-    make_tasks: Callable[..., list[Task]],
+    make_tasks: Callable[..., list[RunTask]],
     args: argparse.Namespace,
     parser: argparse.ArgumentParser,
-) -> list[Task]:
+) -> list[RunTask]:
     """The tasks of a sweep over N and gamma (Fig. 6, Fig. 7), from its options.
 
     Rejects (exit code 2) a gamma below 1, fewer than one repeat and an N below 3, adds
@@ -198,8 +198,8 @@ def run_experiment(
     name: str,
     args: argparse.Namespace,
     argv: Sequence[str] | None,
-    tasks: Sequence[Task],
-    run_task: Callable[[Task], dict[str, Scalar]],
+    tasks: Sequence[RunTask],
+    run_task: Callable[[RunTask], dict[str, Scalar]],
     aggregate: Callable[[list[dict]], list[dict]],
     markdown: Callable[[list[dict]], str],
     plot: Callable[[list[dict], Path], Path],

@@ -32,7 +32,7 @@ from mwnav.experiments.command import (
     sweep_tasks,
 )
 from mwnav.experiments.report import cost_note, markdown_report, saved_figure
-from mwnav.experiments.runner import Task
+from mwnav.experiments.runner import RunTask
 from mwnav.experiments.table2 import TOL, optima, ordering_task, run_task
 
 __all__ = ["main", "build_parser", "make_tasks", "aggregate", "GAMMAS"]
@@ -47,7 +47,7 @@ def make_tasks(
     gammas: Sequence[float],
     repeats: int,
     cost: str = "hops",
-) -> list[Task]:
+) -> list[RunTask]:
     """Per N and world: exact (the optimum), best_cost (the time reference), probabilistic runs."""
     tasks = []
     for n in waypoints:

@@ -34,7 +34,7 @@ from mwnav.experiments.command import (
 )
 from mwnav.experiments.costs import cost_matrix, ordering_cost
 from mwnav.experiments.report import cost_note, markdown_report, plot_against_gamma
-from mwnav.experiments.runner import Task
+from mwnav.experiments.runner import RunTask
 from mwnav.experiments.table2 import TOL, world
 from mwnav.ordering.permutations import sample_orders
 from mwnav.world import GridWorld
@@ -99,7 +99,7 @@ def count_optimal(
     return hits, examined, best
 
 
-def run_task(task: Task) -> dict:
+def run_task(task: RunTask) -> dict:
     """Optimal orders in one sample; the exact reference is recomputed (milliseconds)."""
     n, gamma, cost = int(task.param("n")), float(task.param("gamma")), str(task.param("cost"))
     w = world(n, task.world_seed)
@@ -125,10 +125,10 @@ def make_tasks(
     gammas: Sequence[float],
     repeats: int,
     cost: str = "hops",
-) -> list[Task]:
+) -> list[RunTask]:
     """Per N, world, gamma and repeat: one sample (gamma = 1 needs one repeat: it is the space)."""
     return [
-        Task.make(EXPERIMENT, seed, repeat=r, n=n, gamma=float(g), cost=cost)
+        RunTask.make(EXPERIMENT, seed, repeat=r, n=n, gamma=float(g), cost=cost)
         for n in waypoints
         for g in gammas
         for seed in seeds

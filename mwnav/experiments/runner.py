@@ -1,6 +1,6 @@
 """Run an experiment's tasks anywhere, append each result as it lands, and resume after a stop.
 
-An experiment is a list of :class:`Task` records and one module-level function
+An experiment is a list of :class:`RunTask` records and one module-level function
 ``fn(task) -> dict`` that turns a task into a row of scalars. :func:`run_tasks` runs the tasks
 in-process (``jobs=1``), on local processes (``jobs > 1``, :class:`~concurrent.futures.
 ProcessPoolExecutor`) or on a Dask distributed cluster (``scheduler="tcp://host:port"``). Each row
@@ -8,7 +8,7 @@ is appended to a CSV as soon as its task finishes (and flushed), so an interrupt
 most the tasks in flight; a rerun with the same file reads it and skips what is done.
 
 Results are identical however the tasks run because each task draws its randomness from
-:attr:`Task.seed`, a hash of its own fields, never from the order of execution.
+:attr:`RunTask.seed`, a hash of its own fields, never from the order of execution.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from mwnav.experiments.report import markdown_table, write_csv  # moved; still i
 from mwnav.test_mode import under_test
 
 __all__ = [
-    "Task",
+    "RunTask",
     "RunReport",
     "ResultsMismatch",
     "run_tasks",
@@ -49,7 +49,7 @@ class ResultsMismatch(ValueError):
 
 
 @dataclass(frozen=True)
-class Task:
+class RunTask:
     """One unit of work: an experiment, a world seed, parameters and a repeat index.
 
     Parameters are kept as sorted ``(name, value)`` pairs so that a task is hashable, picklable
@@ -57,11 +57,11 @@ class Task:
 
     Examples
     --------
-    >>> from mwnav.experiments.runner import Task
-    >>> t = Task.make("table2", 3, repeat=1, method="greedy", n=8)
+    >>> from mwnav.experiments.runner import RunTask
+    >>> t = RunTask.make("table2", 3, repeat=1, method="greedy", n=8)
     >>> t.key
     'table2|world=3|repeat=1|method=greedy|n=8'
-    >>> t.seed == Task.make("table2", 3, repeat=1, n=8, method="greedy").seed
+    >>> t.seed == RunTask.make("table2", 3, repeat=1, n=8, method="greedy").seed
     True
     >>> t.param("n"), t.as_dict()["method"]
     (8, 'greedy')
@@ -75,23 +75,27 @@ class Task:
     def __post_init__(self) -> None:
         if not self.experiment or "|" in self.experiment:
             raise ValueError(
-                f"Task.experiment must be a non-empty name without '|', got {self.experiment!r}"
+                f"RunTask.experiment must be a non-empty name without '|', got {self.experiment!r}"
             )
         for name, value in (("world_seed", self.world_seed), ("repeat", self.repeat)):
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
-                raise ValueError(f"Task.{name} must be an int >= 0, got {value!r}")
+                raise ValueError(f"RunTask.{name} must be an int >= 0, got {value!r}")
         names = [k for k, _ in self.params]
         if names != sorted(set(names)):
-            raise ValueError(f"Task.params must be sorted unique (name, value) pairs, got {names}")
+            raise ValueError(
+                f"RunTask.params must be sorted unique (name, value) pairs, got {names}"
+            )
         for k, v in self.params:
             if k in _TASK_COLUMNS or not isinstance(v, Scalar):
                 raise ValueError(
-                    f"Task.params[{k!r}] must be a scalar (int, float, str, bool) "
+                    f"RunTask.params[{k!r}] must be a scalar (int, float, str, bool) "
                     f"under a name other than {_TASK_COLUMNS}, got {v!r}"
                 )
 
     @classmethod
-    def make(cls, experiment: str, world_seed: int, *, repeat: int = 0, **params: Scalar) -> Task:
+    def make(
+        cls, experiment: str, world_seed: int, *, repeat: int = 0, **params: Scalar
+    ) -> RunTask:
         """A task with keyword parameters (sorted for you)."""
         return cls(experiment, int(world_seed), tuple(sorted(params.items())), int(repeat))
 
@@ -208,8 +212,8 @@ def _dask_client(address: str) -> Iterator[Any]:
 
 
 def _execute(
-    fn: Callable[[Task], dict], todo: list[Task], jobs: int, scheduler: str | None
-) -> Iterator[tuple[Task, dict]]:
+    fn: Callable[[RunTask], dict], todo: list[RunTask], jobs: int, scheduler: str | None
+) -> Iterator[tuple[RunTask, dict]]:
     """Yield (task, result) as tasks finish, on the chosen backend."""
     if scheduler:
         from distributed import as_completed as dask_completed
@@ -233,8 +237,8 @@ def _execute(
 
 
 def run_tasks(
-    tasks: Sequence[Task],
-    fn: Callable[[Task], dict[str, Scalar]],
+    tasks: Sequence[RunTask],
+    fn: Callable[[RunTask], dict[str, Scalar]],
     path: str | os.PathLike[str],
     *,
     jobs: int = 1,
@@ -245,7 +249,7 @@ def run_tasks(
 
     Parameters
     ----------
-    tasks : sequence of Task
+    tasks : sequence of RunTask
         All the tasks of the experiment; they must share their parameter names.
     fn : callable
         A module-level (picklable) function ``fn(task) -> dict`` of scalar results.
@@ -261,10 +265,10 @@ def run_tasks(
     Examples
     --------
     >>> import tempfile
-    >>> from mwnav.experiments.runner import Task, run_tasks
+    >>> from mwnav.experiments.runner import RunTask, run_tasks
     >>> from mwnav.experiments.table2 import run_task
     >>> params = dict(method="greedy", n=6, gamma=0.0, cost="euclidean")
-    >>> tasks = [Task.make("table2", s, **params) for s in range(2)]
+    >>> tasks = [RunTask.make("table2", s, **params) for s in range(2)]
     >>> with tempfile.TemporaryDirectory() as d:
     ...     first = run_tasks(tasks, run_task, f"{d}/t.csv")
     ...     again = run_tasks(tasks, run_task, f"{d}/t.csv")

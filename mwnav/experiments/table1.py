@@ -29,7 +29,7 @@ from mwnav.experiments import paper
 from mwnav.experiments.command import add_run_arguments, parse_args, run_experiment, world_seeds
 from mwnav.experiments.profiles import PROFILES, mission_setup
 from mwnav.experiments.report import markdown_report, saved_figure
-from mwnav.experiments.runner import Task
+from mwnav.experiments.runner import RunTask
 
 __all__ = ["main", "build_parser", "make_tasks", "run_task", "aggregate", "COMBINATIONS", "check"]
 
@@ -57,7 +57,7 @@ def _combo(row: dict) -> tuple[bool, bool, bool]:
     return row["adaptive_resolution"], row["turn_correction"], row["adaptive_weights"]
 
 
-def _features(task: Task):
+def _features(task: RunTask):
     from mwnav.adaptive import Features
 
     return Features(
@@ -67,7 +67,7 @@ def _features(task: Task):
     )
 
 
-def run_task(task: Task) -> dict:
+def run_task(task: RunTask) -> dict:
     """One mission: a world, a feature combination; the metrics as a flat row."""
     from mwnav.mission import simulate
     from mwnav.world import GridWorld
@@ -104,14 +104,14 @@ def make_tasks(
     max_time: float = 600.0,
     solver: str = "ipopt",
     profile: str = "default",
-) -> list[Task]:
+) -> list[RunTask]:
     """The 8 combinations on each world (the mission's seed is the world's, so every combination
     meets the same world and the same sensor noise). ``method`` None: the profile's."""
     if profile not in PROFILES:
         raise ValueError(f"unknown profile {profile!r}: choose one of {PROFILES}")
     method = method or {"default": "auto", "paper": "greedy"}[profile]
     return [
-        Task.make(
+        RunTask.make(
             EXPERIMENT,
             seed,
             adaptive_resolution=ar,

@@ -48,7 +48,7 @@ from mwnav.experiments.command import (
 )
 from mwnav.experiments.costs import ordering_cost
 from mwnav.experiments.report import cost_note, markdown_report, saved_figure
-from mwnav.experiments.runner import Task
+from mwnav.experiments.runner import RunTask
 from mwnav.world import GridWorld
 
 __all__ = [
@@ -162,7 +162,7 @@ def ordering_task(
     gamma: float = 0.0,
     repeat: int = 0,
     cost: str = "hops",
-) -> Task:
+) -> RunTask:
     """One call of an ordering method, as :func:`run_task` reads it (gamma 0: not applicable).
 
     Examples
@@ -171,7 +171,7 @@ def ordering_task(
     >>> ordering_task("table2", 3, "probabilistic", 8, gamma=2, repeat=1).key
     'table2|world=3|repeat=1|cost=hops|gamma=2.0|method=probabilistic|n=8'
     """
-    return Task.make(
+    return RunTask.make(
         experiment, seed, repeat=repeat, method=method, n=n, gamma=float(gamma), cost=cost
     )
 
@@ -181,7 +181,7 @@ def optima(rows: Sequence[dict]) -> dict[tuple[int, int], float]:
     return {(r["n"], r["world_seed"]): r["tour_cost"] for r in rows if r["method"] == "exact"}
 
 
-def run_task(task: Task) -> dict:
+def run_task(task: RunTask) -> dict:
     """One ordering call of one world: its cost, examined orders, time and order."""
     method, n, gamma = task.param("method"), int(task.param("n")), float(task.param("gamma"))
     w = world(n, task.world_seed)
@@ -215,7 +215,7 @@ def make_tasks(
     bcp_worlds: int | None = None,
     bcp_from: int = 11,
     cost: str = "hops",
-) -> list[Task]:
+) -> list[RunTask]:
     """The tasks of Table II: for each N and world, exact, greedy, best_cost and the repeats.
 
     best_cost runs on the first ``bcp_worlds`` worlds only when ``N >= bcp_from`` (None: all).
