@@ -23,6 +23,7 @@ import platform
 import numpy as np
 
 from mwnav.cli_checks import Parser, int_range
+from mwnav.experiments.command import cpu_model
 from mwnav.mpc.config import SOLVERS
 from mwnav.run_cli import NOISE_NAMES, _obstacles
 
@@ -34,13 +35,7 @@ _STAGES = ("mapping", "planning", "mpc", "physics")
 
 def machine() -> str:
     """A one-line description of this machine, for benchmark headers."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    return f"{cpu_model()}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
 def mission_row(result) -> list[float]:

@@ -39,6 +39,7 @@ __all__ = [
     "add_cost_argument",
     "add_sweep_arguments",
     "check_run_arguments",
+    "cpu_model",
     "parse_args",
     "sweep_tasks",
     "world_seeds",
@@ -256,7 +257,8 @@ def _git(*args: str) -> str:
     return done.stdout.rstrip() if done.returncode == 0 else ""  # porcelain lines start with " "
 
 
-def _cpu() -> str:
+def cpu_model() -> str:
+    """The CPU's model name (from ``/proc/cpuinfo`` on Linux), for run records and benchmarks."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):
@@ -281,7 +283,7 @@ def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wal
         "commit": _git("rev-parse", "--short", "HEAD"),
         "uncommitted": sorted(x[3:] for x in dirty),
         "finished": datetime.datetime.now().isoformat(timespec="seconds"),
-        "machine": f"{_cpu()}, {os.cpu_count()} CPUs, {platform.system()}",
+        "machine": f"{cpu_model()}, {os.cpu_count()} CPUs, {platform.system()}",
         "python": platform.python_version(),
         "computed": report.computed,
         "resumed": report.skipped,
