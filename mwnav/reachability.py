@@ -10,9 +10,9 @@ the free cell before it on that way is where the robot goes to look.
 Examples
 --------
 >>> from mwnav.mapping import KnownMap
->>> m = KnownMap(3, protected=[(0, 0), (2, 2)])
+>>> m = KnownMap(3, protected=[(0, 0), (2, 0)])
 >>> _ = m.block([(1, 0), (1, 1), (1, 2)])  # a wall, seen from afar: not confirmed
->>> check_reachability(m, (0, 0), (2, 2))
+>>> check_reachability(m, (0, 0), (2, 0))
 Reachability(reachable=False, confirmed=False, suspect=(1, 0), look_from=(0, 0))
 """
 
