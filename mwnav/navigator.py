@@ -384,7 +384,10 @@ class Navigator:
         self._log(EventKind.RECOVERY, robot_cell, detail)
         self._manoeuvre = (self._t + cfg.backoff_time, move)
         self._best = (math.inf, -1, self._t + cfg.backoff_time)
-        self.mpc.reset()
+        try:
+            self.mpc.reset()
+        except Exception as err:  # a controller's bug: the next solves show whether it recovers
+            self._log(EventKind.SOLVER_FALLBACK, None, f"reset raised {type(err).__name__}: {err}")
         self._plan = None
         self.planner.replan(robot_cell, pose, self._t, reason="recovery")
         return move

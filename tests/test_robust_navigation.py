@@ -205,3 +205,12 @@ def test_noisy_missions_succeed_on_several_worlds(noise):
         result = simulate(world, config=config, seed=seed, max_time=300.0)
         assert result.metrics.success, (seed, result.metrics.table())
         assert result.discovered <= world.obstacles, seed
+
+
+def test_a_controller_that_starts_failing_mid_mission_stops_and_ends_within_a_minute():
+    ok_ticks = 60  # about 9 s of good solves, then nothing but failures
+    result = simulate(_corridor_world(), controller=_Flaky(lambda k: k > ok_ticks), max_time=300.0)
+    aborted = result.events_of(EventKind.MISSION_ABORTED)
+    first_failure = result.log.t[result.log.solved & ~result.log.solver_success][0]
+    assert len(aborted) == 1 and aborted[0].t - first_failure <= 60.0
+    assert result.metrics.collisions == 0
