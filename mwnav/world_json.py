@@ -175,6 +175,17 @@ def read_text(text_or_path: str | os.PathLike[str]) -> str:
         raise InvalidWorld(f"world file {short(str(path))} cannot be read: {err}") from None
 
 
+def _unique(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    # JSON allows a key twice and Python keeps the last: a world that says its size twice is
+    # ambiguous, so it is refused rather than read one way.
+    data: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in data:
+            raise InvalidWorld(f"field {short(key)} is given twice: give each field once")
+        data[key] = value
+    return data
+
+
 def load_object(text: str) -> dict[str, Any]:
     """Parse JSON ``text`` into a dict within the limits above, or raise :class:`InvalidWorld`."""
     if len(text) > MAX_JSON_CHARS:
@@ -185,7 +196,9 @@ def load_object(text: str) -> dict[str, Any]:
             f"JSON nests {depth} brackets deep: a world nests 3 deep, at most {MAX_NESTING}"
         )
     try:
-        data = json.loads(text, parse_int=_int, parse_float=_float)
+        data = json.loads(text, parse_int=_int, parse_float=_float, object_pairs_hook=_unique)
+    except InvalidWorld:
+        raise
     except json.JSONDecodeError as err:
         if not text.lstrip().startswith(("{", "[")) and os.sep not in text:
             raise InvalidWorld(

@@ -305,3 +305,11 @@ def test_random_scales_the_paper_density_with_the_area():
     big = GridWorld.random(0, size=20, n_waypoints=20)
     assert 100 <= len(big.obstacles) <= 140 and len(big.waypoints) == 20
     assert len(GridWorld.random(0, size=5, n_waypoints=3).obstacles) <= 9
+
+
+def test_a_field_given_twice_is_refused():
+    text = (
+        '{"size": 5, "start": [0, 0], "goal": [4, 4], "waypoints": [], "obstacles": [], "size": 6}'
+    )
+    with pytest.raises(InvalidWorld, match="'size' is given twice"):
+        GridWorld.from_json(text)
