@@ -14,8 +14,7 @@ readings; it never touches the simulator or the world's obstacles. Each tick:
 
 Around step 5 sit the safeguards: stuck detection with a recovery that backs off only into free
 space (:mod:`mwnav.recovery`), and bounded numbers of recoveries and failed solves, after which
-the mission ends with an event that says why. :meth:`Navigator.step` returns a
-:class:`~mwnav.interfaces.Tick` recording all of it.
+the mission ends with an event that says why. :meth:`Navigator.step` returns a ``Tick``.
 """
 
 from __future__ import annotations
@@ -182,7 +181,9 @@ class Navigator:
         clock = StageClock()
         pose, pose_std = self.estimate_pose(observation, dt)
         clock.lap("estimation")
-        command = Command(0.0, 0.0) if self.done else self._decide(observation, pose, clock)
+        command = (
+            Command(0.0, 0.0) if self.done else self._decide(observation, pose, pose_std, clock)
+        )
         self._last_command = command
         return Tick(
             t=self._t,
@@ -226,17 +227,18 @@ class Navigator:
             self.estimator.predict(*odometry, dt)
             if self.estimator.update_gps(gps) is False and gps is not None:
                 self._log(EventKind.READING_REJECTED, None, f"GPS {gps[0]:.2f}, {gps[1]:.2f} gated")
-            if self.estimator.update_imu(yaw and yaw[0]) is False and yaw is not None:
-                self._log(EventKind.READING_REJECTED, None, f"IMU yaw {yaw[0]:.3f} gated")
+            heading = None if yaw is None else yaw[0]
+            if self.estimator.update_imu(heading) is False and heading is not None:
+                self._log(EventKind.READING_REJECTED, None, f"IMU yaw {heading:.3f} gated")
         self._pose = self.estimator.pose
         return self._pose, (self.estimator.position_std, self.estimator.yaw_std)
 
-    def _decide(self, observation: Observation, pose: np.ndarray, clock: StageClock) -> Command:
+    def _decide(
+        self, observation: Observation, pose: np.ndarray, pose_std: tuple, clock: StageClock
+    ) -> Command:
         robot_cell = self._robot_cell(pose)
         xs, ys = observation.lidar.points(pose)
-        std = (0.0, 0.0) if self.estimator is None else (
-            self.estimator.position_std, self.estimator.yaw_std)  # fmt: skip
-        change = self.known_map.update(pose[:2], xs, ys, robot_cell=robot_cell, pose_std=std)
+        change = self.known_map.update(pose[:2], xs, ys, robot_cell=robot_cell, pose_std=pose_std)
         for cell in sorted(change.blocked):
             self._log(EventKind.OBSTACLE_FOUND, cell, "blocked on the known map")
         for cell in sorted(change.freed):
