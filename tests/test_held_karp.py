@@ -12,8 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mwnav import ordering
+from mwnav.ordering import blocked, problem
 from mwnav.ordering import held_karp as hk
-from mwnav.ordering import problem
 from mwnav.ordering.tables import Tables, buffer_size
 
 
@@ -76,10 +76,13 @@ def test_solve_is_the_first_optimal_order(n, seed, kind, inf_share, precision, l
     assert order == (brute_force(first, inner, last) if n else [])
 
 
+@pytest.mark.parametrize("symmetric", [False, True])  # symmetric: weights mirrored, not gathered
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_every_layout_stores_the_same_values(dtype):
+def test_every_layout_stores_the_same_values(dtype, symmetric):
     n = 8
     first, inner, last = costs(n, 4, "thirds", inf_share=0.2)
+    if symmetric:
+        inner = np.minimum(inner, inner.T)
     expected = reference_values(inner.astype(dtype), last.astype(dtype))
     for low_bits in [0, 1, 3, 5, 7, 8]:
         table = Tables(inner, last, range(n), dtype, low_bits)
@@ -191,7 +194,7 @@ def test_large_instances_agree_across_layouts_and_precisions():
     cells = [(int(c // 10), int(c % 10)) for c in rng.choice(100, 20, replace=False)]
     nodes, matrix = problem.problem(cells[0], cells[2:], cells[1], "euclidean")
     args = matrix[0, 1:-1], matrix[1:-1, 1:-1], matrix[1:-1, -1]  # 18 waypoints
-    default = hk.solve(*args)  # float32, blocks of 14 low bits
+    default = hk.solve(*args)  # float32, blocks of 4 low bits
     assert default == hk.solve(*args, low_bits=18)  # float32, one dense block
     assert default == hk.solve(*args, precision="double", low_bits=11)
     full = [0, *(a + 1 for a in default), 19]
@@ -290,3 +293,21 @@ def test_walk_checks_its_arguments():
     with pytest.raises(ValueError, match=r"give \(n, n\) and n costs"):
         hk.build(np.ones((3, 2)), np.ones(3))
     assert hk.walk(table, np.array([-1.0, 0.0, 0.0])) == [0, 1, 2]  # negative: float64
+
+
+def test_layout_indices_are_kept_within_their_byte_limit():
+    cache = blocked._IndexCache(limit=4000)
+    made = []
+
+    def make(size):
+        made.append(size)
+        return np.zeros(size, dtype=np.intp)  # 8 bytes an entry
+
+    for key in range(6):
+        cache.get(("a", key), lambda: make(100))  # 800 bytes each: the sixth pushes one out
+    assert cache.used <= 4000 and ("a", 0) not in cache.items and ("a", 5) in cache.items
+    assert cache.get(("a", 5), lambda: make(100)).shape == (100,) and len(made) == 6  # reused
+    cache.get("big", lambda: make(200))  # over a quarter of the limit: made, never kept
+    assert "big" not in cache.items
+    with pytest.raises(ValueError):
+        cache.get(("a", 5), lambda: make(1))[0] = 1  # read-only: shared between builds

@@ -309,8 +309,8 @@ def main(argv: list[str] | None = None) -> int:
         prog="mwnav bench ordering", description=__doc__.split("\n")[0]
     )
     parser.add_argument(
-        "--sizes", type=int, nargs="*", default=[8, 10, 11, 12, 14, 16, 18, 20],
-        help="waypoint counts of the exact rows (default: 8 10 11 12 14 16 18 20)",
+        "--sizes", type=int, nargs="*", default=[8, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20],
+        help="waypoint counts of the exact rows (default: 8 10 11 12 14-20)",
     )  # fmt: skip
     parser.add_argument(
         "--large", type=int, nargs="*", default=[30, 50, 100],

@@ -20,16 +20,16 @@ float64, recomputed from the costs along the few states the float32 table cannot
 if those are too many, on a float64 table of the remaining waypoints. Integer costs with sums
 below 2^24 are exact in float32 and compared directly.
 
-Why numpy, not a compiled kernel. Measured on the 2-core project machine under load (load
-average about 8): two numba kernels of the same recurrence (``@njit``, float32, a dense
-``2^n x n`` table, rows pushed forwards or pulled backwards) took 0.07 ms at 10 waypoints (this
-module's build 0.2 ms, fast-tsp's whole solve 0.05 ms), but 30-44 ms at 16 and 690-770 ms at 20
-(numpy 26-40 and 610-870 ms; fast-tsp 13-22 and 410-500 ms). From 16 waypoints the table's
-memory traffic, not the interpreter, sets the time, and the compact layout of
-:mod:`~mwnav.ordering.tables` moves less of it. numba would also add 0.5-1.2 s of import and a
-2-3 s first compile (cached afterwards) to every process that plans, which is more than the
-whole planning stage of a mission, so the solver stays in numpy; its per-layer call overhead
-(tens of microseconds a layer) is what remains between it and fast-tsp below 14 waypoints.
+Why numpy, not a compiled kernel. Four numba kernels of this recurrence were measured on the
+2-core project machine: two under load (a dense ``2^n x n`` float32 table, rows pushed
+forwards or pulled backwards: 30-44 ms at 16 waypoints against numpy's 26-40 and fast-tsp's
+13-22), and two on a quiet machine (pulled rows, over every waypoint or only the members:
+2.2-2.4 ms at 14 waypoints, 10-12 ms at 16 and 164-172 ms at 20, against fast-tsp's 1.4, 7.2
+and 129 ms in the same run). None was faster than fast-tsp, nor, from 16 waypoints, than the
+layouts of :mod:`~mwnav.ordering.tables`, where the table's memory traffic sets the time; and
+numba would add 0.4-1.2 s of import and a 1-3 s first compile to every process that plans,
+more than the whole planning stage of a mission. Below 16 waypoints numpy's per-call overhead
+and the layout's gathers are what remain between this module and fast-tsp.
 """
 
 from __future__ import annotations
@@ -44,7 +44,8 @@ from mwnav.ordering.tables import Tables
 __all__ = ["build", "solve", "walk"]
 
 _SINGLE_FROM = 10  # float32 from this many waypoints; below, float64 is just as fast
-_SMALL, _LOW = 16, 14  # one dense block up to _SMALL waypoints, else _LOW low bits (measured)
+_SMALL = 13  # one dense block up to this many waypoints; above, a few low bits (measured):
+_LOW_BITS = {14: 1, 15: 2, 16: 3, 17: 4, 18: 4, 19: 4, 20: 5, 21: 5}  # 6 from 22
 _ROUND = 2.0**-24  # float32 unit roundoff
 
 
@@ -87,7 +88,7 @@ def solve(
         lexicographically first such order (in waypoint index) is returned.
     low_bits : int, optional
         Subset bits kept dense inside a block: a layout choice, every value gives the same
-        answer. Default: all of them up to 16 waypoints, else 14.
+        answer. Default: all of them up to 13 waypoints, else 1 to 6 (the fastest measured).
     precision : {"auto", "single", "double"}
         Table dtype. "auto" uses float32 from 10 waypoints when the costs allow it; "single"
         forces float32 where it is safe (ties are still decided in float64); "double" float64.
@@ -146,7 +147,7 @@ class Table:
 def _build(inner, last, every, low, low_bits, precision) -> Table:
     n = len(last)
     if low_bits is None:
-        low_bits = n if n <= _SMALL else _LOW
+        low_bits = n if n <= _SMALL else _LOW_BITS.get(n, 6)
     single = precision == "single" or (precision == "auto" and n >= _SINGLE_FROM)
     dtype = np.float32 if single and _single_safe(every, low) else np.float64
     inner, last = inner.copy(), last.copy()
