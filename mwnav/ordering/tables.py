@@ -153,9 +153,16 @@ class Tables:
                 return column
         else:
             column = layer[hi.bit_count()][:, lo, self.rank_hi[hi]].tolist()
+        high = column[t:]  # the high members, ascending
+        if self.identity:
+            out = column[:t] + [math.inf] * self.r
+            while hi:  # each set bit, lowest first
+                out[t + (hi & -hi).bit_length() - 1] = high.pop(0)
+                hi &= hi - 1
+            return out
         out = [math.inf] * (max(self.nodes) + 1)
         for i in range(t):
             out[self.nodes[i]] = column[i]
-        for value, q in zip(column[t:], (q for q in range(self.r) if hi >> q & 1), strict=True):
+        for value, q in zip(high, (q for q in range(self.r) if hi >> q & 1), strict=True):
             out[self.nodes[t + q]] = value
         return out
