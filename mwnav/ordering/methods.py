@@ -1,10 +1,10 @@
 """``order_waypoints``: one entry point for every ordering method, with its argument checks.
 
 ``auto`` is the exact solver while it is fast and the heuristic beyond: up to
-:data:`AUTO_EXACT_MAX` = 16 waypoints. Measured by ``mwnav bench ordering`` on the 2-core project
-machine with a load average of about 9: exact took 10-35 ms at 16 waypoints and 130-140 ms at 18
-(its 2^n table grows fourfold every two waypoints), the heuristic 20-28 ms at 30-100 waypoints,
-within 0.1 % of the best known tours.
+:data:`AUTO_EXACT_MAX` = 17 waypoints. Measured by ``mwnav bench ordering`` on the 2-core project
+machine, quiet: exact took 5 ms at 16 waypoints, 11 ms at 17 and 24 ms at 18 (its 2^n table
+doubles with every waypoint), the heuristic 16-19 ms at 30-100 waypoints, within 0.25 % of the
+best known tours; so from 18 waypoints the heuristic is the faster.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from mwnav.ordering.problem import Cost, OrderResult, cells, check_cost, check_g
 __all__ = ["AUTO_EXACT_MAX", "METHODS", "order", "order_waypoints"]
 
 METHODS = ("greedy", "best_cost", "probabilistic", "exact", "heuristic", "auto")
-AUTO_EXACT_MAX = 16  # auto: exact up to this many waypoints (see the module docstring)
+AUTO_EXACT_MAX = 17  # auto: exact up to this many waypoints (see the module docstring)
 
 
 def check_method(method: object) -> str:
