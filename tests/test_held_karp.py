@@ -307,7 +307,31 @@ def test_layout_indices_are_kept_within_their_byte_limit():
         cache.get(("a", key), lambda: make(100))  # 800 bytes each: the sixth pushes one out
     assert cache.used <= 4000 and ("a", 0) not in cache.items and ("a", 5) in cache.items
     assert cache.get(("a", 5), lambda: make(100)).shape == (100,) and len(made) == 6  # reused
-    cache.get("big", lambda: make(200))  # over a quarter of the limit: made, never kept
+    cache.get("big", lambda: make(600))  # over the whole limit: made, never kept
     assert "big" not in cache.items
     with pytest.raises(ValueError):
         cache.get(("a", 5), lambda: make(1))[0] = 1  # read-only: shared between builds
+
+
+def test_a_prefix_of_the_waypoints_is_a_table_of_its_own():
+    first, inner, last = costs(12, 3, "euclidean")
+    sub = Tables(inner, last, [0, 1, 2], np.float64, 2)
+    assert len(sub.layers) == 4  # three waypoints, not twelve
+    full = reference_values(inner[:3, :3], last[:3])
+    assert sub.values(0b101) == [full[0, 0b101], math.inf, full[2, 0b101]]
+
+
+def test_a_layout_too_wide_for_its_indices_is_refused():
+    first, inner, last = costs(20, 1, "euclidean")  # 20 waypoints: 0 low bits means 20 high
+    with pytest.raises(ValueError, match="low_bits=0 at 20 waypoints .* from 2 to 18"):
+        hk.solve(first, inner, last, low_bits=0)
+    small = costs(6, 1, "euclidean")
+    assert hk.solve(*small, low_bits=np.int64(2)) == hk.solve(*small)  # numpy ints are ints
+
+
+def test_layouts_whose_indices_outgrow_the_cache_keep_none():
+    lay = blocked.plan(4, 15)  # 19 waypoints
+    assert lay.index_bytes > blocked._INDICES.limit >= blocked.plan(4, 14).index_bytes
+    first, inner, last = costs(19, 2, "euclidean")
+    hk.solve(first, inner, last)
+    assert not any(key[1:3] == (4, 15) for key in blocked._INDICES.items if key[0] != "low")

@@ -15,6 +15,7 @@ build is a short loop of numpy calls.
 from __future__ import annotations
 
 import math
+import threading
 from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -27,42 +28,61 @@ from mwnav.ordering.subsets import cube
 __all__ = ["build", "plan"]
 
 BUDGET = 1 << 18  # entries of a min-plus temporary per numpy call: 1 MB, in L2 (measured)
-_LONG_ROW = 150  # rows at least this long run faster with a short ufunc buffer (measured)
+LONG_ROW = 150  # rows at least this long run faster with a short ufunc buffer (measured)
 
 
 class _IndexCache:
     """Gather indices by key, kept while their bytes stay under ``limit`` (least recent out).
 
-    They depend only on the layout, so the sizes that are solved often (a mission's) reuse them,
-    while the memory a process keeps for them stays bounded.
+    They depend only on the layout, so the sizes a process solves again and again (a mission's
+    replans) reuse them. :func:`build` uses the cache only for layouts whose indices all fit
+    (up to 18 waypoints): a larger one would push out its own indices in every build.
     """
 
     def __init__(self, limit: int):
         self.limit, self.used, self.items = limit, 0, OrderedDict()
+        self.lock = threading.Lock()  # builds in several threads share it
 
     def get(self, key: tuple, make: Callable[[], np.ndarray]) -> np.ndarray:
-        if key in self.items:
-            self.items.move_to_end(key)
-            return self.items[key]
+        with self.lock:
+            if key in self.items:
+                self.items.move_to_end(key)
+                return self.items[key]
         value = np.ascontiguousarray(make())  # numpy's take is twice as fast on these
         value.flags.writeable = False
-        if value.nbytes <= self.limit // 4:
-            self.items[key] = value
-            self.used += value.nbytes
-            while self.used > self.limit:
-                self.used -= self.items.popitem(last=False)[1].nbytes
+        with self.lock:
+            if key not in self.items and value.nbytes <= self.limit:
+                self.items[key] = value
+                self.used += value.nbytes
+                while self.used > self.limit:
+                    self.used -= self.items.popitem(last=False)[1].nbytes
         return value
 
 
-_INDICES = _IndexCache(64 << 20)
+class _NoCache:
+    """The same interface, keeping nothing: for layouts whose indices outgrow the cache."""
+
+    @staticmethod
+    def get(key: tuple, make: Callable[[], np.ndarray]) -> np.ndarray:
+        return np.ascontiguousarray(make())
 
 
-def _weight_index(t: int, r: int, p: int) -> np.ndarray:
-    """Flat index into ``w`` of ``w[target, row]`` for every (row, target, block) of group p."""
+_INDICES = _IndexCache(32 << 20)
+
+
+@lru_cache(maxsize=64)
+def _slots(t: int, r: int, p: int) -> tuple[np.ndarray, np.ndarray]:
+    """Group p's rows and targets as waypoints, ``(rows, blocks)`` and ``(targets, blocks)``."""
     _, _, members, others = cube(r)
     blocks, low = math.comb(r, p), np.arange(t)[:, None]
     pred = np.concatenate([np.broadcast_to(low, (t, blocks)), t + members[p].T])
     targ = np.concatenate([np.broadcast_to(low, (t, blocks)), t + others[p].T])
+    return np.ascontiguousarray(pred), np.ascontiguousarray(targ)
+
+
+def _weight_index(t: int, r: int, p: int) -> np.ndarray:
+    """Flat index into ``w`` of ``w[target, row]`` for every (row, target, block) of group p."""
+    pred, targ = _slots(t, r, p)
     return targ[None, :, :] * (t + r) + pred[:, None, :]
 
 
@@ -76,14 +96,21 @@ def _low_index(t: int, s: int, targets: int) -> np.ndarray:
     return np.where(masks >> j & 1, source, targets * columns).ravel()
 
 
-def _high_index(t: int, r: int, p: int, columns: int) -> np.ndarray:
-    """Flat index into the result plane of group p - 1 of each (member, column, block) of group
-    p: the member is the source's target ``t + q - m`` (``m`` members lie below it), taken
-    from the block without it."""
+@lru_cache(maxsize=64)
+def _high_source(t: int, r: int, p: int) -> tuple[np.ndarray, np.ndarray]:
+    """For each (member m, block) of group p, ``(p, blocks)``: the target it is in the result of
+    group p - 1 (``t + q - m``: ``m`` members lie below it) and the block without it."""
     rank, layers, members, _ = cube(r)
-    q = members[p].T  # (p, blocks), ascending
+    q = members[p].T  # ascending
     target = t + q - np.arange(p)[:, None]
     block = rank[layers[p][None, :] ^ (1 << q)]
+    return np.ascontiguousarray(target), np.ascontiguousarray(block)
+
+
+def _high_index(t: int, r: int, p: int, columns: int) -> np.ndarray:
+    """Flat index into the result plane of group p - 1 (target-major, ``columns`` columns) of
+    each (member, column, block) of group p."""
+    target, block = _high_source(t, r, p)
     width = math.comb(r, p - 1)
     index = (target * (columns * width) + block)[:, None, :]
     return index + (np.arange(columns) * width)[None, :, None]
@@ -120,6 +147,7 @@ class Plan:
     work: int  # the workspace's entries (the largest layer of results)
     steps: tuple[tuple[tuple[Group, ...], tuple[Place, ...]], ...]  # per layer k = 1 .. n - 1
     weights: tuple[tuple[tuple, Callable[[], np.ndarray]], ...]  # per p: cache key, maker
+    index_bytes: int  # of every gather index the build uses (at most)
 
 
 def _chunks(rows: int, targets: int, columns: int, blocks: int) -> tuple:
@@ -127,7 +155,7 @@ def _chunks(rows: int, targets: int, columns: int, blocks: int) -> tuple:
     step = max(1, BUDGET // per_column)
     width = blocks if step > 1 else max(1, BUDGET // (rows * targets))  # or split blocks
     return tuple(
-        (a, min(columns, a + step), c, min(blocks, c + width), 128 if width >= _LONG_ROW else 8192)
+        (a, min(columns, a + step), c, min(blocks, c + width), 128 if width >= LONG_ROW else 8192)
         for a in range(0, columns, step)
         for c in range(0, blocks, width)
     )
@@ -166,7 +194,11 @@ def plan(t: int, r: int) -> Plan:
             places.append(Place((offset, (rows, columns, blocks)), low, high))
         steps.append((tuple(groups), tuple(places)))
     weights = tuple((("w", t, r, p), partial(_weight_index, t, r, p)) for p in range(r + 1))
-    return Plan(t, r, tuple(layers), used, work, tuple(steps), weights)
+    entries = sum((t + p) * (t + r - p) * math.comb(r, p) for p in range(r + 1))  # weights
+    for k, d in enumerate(layers[2:], start=2):  # placements: block rows for a new low bit,
+        for p, (_, (_, cols, blocks)) in d.items():  # single entries for a new high bit
+            entries += t * cols * (k > p) + p * cols * blocks
+    return Plan(t, r, tuple(layers), used, work, tuple(steps), weights, 8 * entries)
 
 
 def build(w: np.ndarray, to_goal: np.ndarray, t: int, bufsize: Callable[[int], None]) -> list:
@@ -189,6 +221,7 @@ def build(w: np.ndarray, to_goal: np.ndarray, t: int, bufsize: Callable[[int], N
     if t:
         layers[1][0][np.arange(t), np.arange(t), 0] = to_goal[:t]
     work, buffer = np.empty(lay.work, dtype), np.empty(BUDGET, dtype)
+    cache = _INDICES if lay.index_bytes <= _INDICES.limit else _NoCache
     # Symmetric costs: group r - p's weights are group p's, transposed, blocks reversed
     # (complements reverse the order of subsets), a copy instead of a gather.
     symmetric, weights = bool(np.array_equal(w, w.T)), {}
@@ -197,7 +230,7 @@ def build(w: np.ndarray, to_goal: np.ndarray, t: int, bufsize: Callable[[int], N
         for group in groups:
             p = group.p
             if p not in weights:  # used by the t + 1 layers that have p high members
-                _weights(weights, p, t, r, symmetric, flat_w, lay)
+                _weights(weights, p, t, r, symmetric, flat_w, lay, cache)
             offset, rows = group.plane
             blocks = group.layer[1][2]
             plane = work[offset : offset + rows * blocks].reshape(rows, blocks)
@@ -210,16 +243,16 @@ def build(w: np.ndarray, to_goal: np.ndarray, t: int, bufsize: Callable[[int], N
             if place.low:
                 source, key, make = place.low
                 out = g[:t].reshape(-1, blocks)
-                np.take(planes[source], _INDICES.get(key, make), axis=0, out=out, mode="clip")
+                np.take(planes[source], cache.get(key, make), axis=0, out=out, mode="clip")
             elif t:
                 g[:t] = np.inf
             if place.high:
                 source, key, make = place.high
-                np.take(planes[source], _INDICES.get(key, make), out=g[t:], mode="clip")
+                np.take(planes[source], cache.get(key, make), out=g[t:], mode="clip")
     return layers
 
 
-def _weights(weights: dict, p: int, t: int, r: int, symmetric: bool, flat_w, lay: Plan) -> None:
+def _weights(weights: dict, p: int, t: int, r: int, symmetric: bool, flat_w, lay, cache) -> None:
     """Make group p's weights; drop those that no later layer uses."""
     mirror = r - p
     if symmetric and mirror < p:
@@ -227,7 +260,7 @@ def _weights(weights: dict, p: int, t: int, r: int, symmetric: bool, flat_w, lay
         if mirror + t < p:  # its own layers are done too
             del weights[mirror]
     else:
-        weights[p] = np.take(flat_w, _INDICES.get(*lay.weights[p]), mode="clip")
+        weights[p] = np.take(flat_w, cache.get(*lay.weights[p]), mode="clip")
     done = p - t - 1  # no layer from this one on has that few high members
     if done in weights and not (symmetric and r - done > p):  # kept while its mirror is due
         del weights[done]

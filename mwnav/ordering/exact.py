@@ -1,7 +1,7 @@
 """The optimal order by Held-Karp dynamic programming (:mod:`mwnav.ordering.held_karp`).
 
 The same optimum (and tie-break) as ``best_cost`` in O(2^n n^2) time instead of O(n!); its
-float32 table of ``n 2^(n-1)`` entries bounds it to :data:`MAX_EXACT` waypoints.
+float32 table (about ``2^n n / 2`` entries) bounds it to :data:`MAX_EXACT` waypoints.
 """
 
 from __future__ import annotations
@@ -14,14 +14,14 @@ from mwnav.ordering.problem import TIE_TOL, Cost, OrderResult, problem, result, 
 
 __all__ = ["MAX_EXACT", "exact"]
 
-MAX_EXACT = 22  # float32 tables: 0.37 GB traced peak and about 1 s at 22
+MAX_EXACT = 22  # at 22: 0.38 GB traced peak, 1 s (the first call in a process 1.9 s)
 
 
 def check_size(n: int) -> None:
     """A ValueError if ``n`` waypoints are too many for the exact solver's table."""
     if n > MAX_EXACT:
         raise ValueError(
-            f"exact handles at most {MAX_EXACT} waypoints (its table has n*2^n entries), got {n}"
+            f"exact handles at most {MAX_EXACT} waypoints (its table doubles with each), got {n}"
             ": use method='heuristic' or 'auto'"
         )
 

@@ -35,17 +35,19 @@ and the layout's gathers are what remain between this module and fast-tsp.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
 from mwnav.ordering.tables import Tables
 
-__all__ = ["build", "solve", "walk"]
+__all__ = ["build", "default_low_bits", "solve", "walk"]
 
 _SINGLE_FROM = 10  # float32 from this many waypoints; below, float64 is just as fast
 _SMALL = 13  # one dense block up to this many waypoints; above, a few low bits (measured):
 _LOW_BITS = {14: 1, 15: 2, 16: 3, 17: 4, 18: 4, 19: 4, 20: 5, 21: 5}  # 6 from 22
+_MAX_BITS = 18  # the most bits either part of a layout may have: 2^18 subsets' indices, ~40 MB
 _ROUND = 2.0**-24  # float32 unit roundoff
 
 
@@ -119,7 +121,7 @@ def solve(
     if n == 0:
         return []
     table = _build(inner, last, every, low, low_bits, precision)
-    return _walk(first, inner, last, table.tables, tie_tol, table.low_bits)
+    return _walk(first, inner, last, table.tables, tie_tol)
 
 
 def _costs(*arrays: np.ndarray) -> tuple[np.ndarray, float]:
@@ -144,10 +146,21 @@ class Table:
     low_bits: int
 
 
+def default_low_bits(n: int) -> int:
+    """The fastest layout measured for ``n`` waypoints: dense up to 13, then 1 to 6 low bits."""
+    return n if n <= _SMALL else _LOW_BITS.get(n, 6)
+
+
 def _build(inner, last, every, low, low_bits, precision) -> Table:
     n = len(last)
-    if low_bits is None:
-        low_bits = n if n <= _SMALL else _LOW_BITS.get(n, 6)
+    low_bits = default_low_bits(n) if low_bits is None else int(low_bits)
+    t = min(n, low_bits)
+    if max(t, n - t) > _MAX_BITS:
+        raise ValueError(
+            f"low_bits={low_bits} at {n} waypoints needs the subsets of {max(t, n - t)} bits, "
+            f"whose index tables take gigabytes: give low_bits from {n - _MAX_BITS} to "
+            f"{_MAX_BITS}, or None for the fastest measured"
+        )
     single = precision == "single" or (precision == "auto" and n >= _SINGLE_FROM)
     dtype = np.float32 if single and _single_safe(every, low) else np.float64
     inner, last = inner.copy(), last.copy()
@@ -208,13 +221,14 @@ def walk(
     tables = table.tables
     if tables.single and low < 0:  # float32's rounding bound needs costs >= 0
         tables = Tables(table.inner, table.last, range(n), np.float64, table.low_bits)
-    return _walk(first, table.inner, table.last, tables, tie_tol, table.low_bits, left)
+    return _walk(first, table.inner, table.last, tables, tie_tol, left)
 
 
 def _check_layout(precision: object, low_bits: object) -> None:
     if precision not in ("auto", "single", "double"):
         raise ValueError(f"precision must be 'auto', 'single' or 'double', got {precision!r}")
-    if low_bits is not None and (type(low_bits) is not int or low_bits < 0):
+    integral = isinstance(low_bits, numbers.Integral) and not isinstance(low_bits, bool)
+    if low_bits is not None and (not integral or low_bits < 0):
         raise ValueError(f"low_bits must be an int >= 0 or None, got {low_bits!r}")
 
 
@@ -254,7 +268,7 @@ def _first_fit(through: list[float], opt: float | None, tie_tol: float) -> tuple
     return (through.index(low) if k is None else k), opt  # fallback: float noise
 
 
-def _walk(first, inner, last, tables, tie_tol, low_bits, left=None) -> list[int]:
+def _walk(first, inner, last, tables, tie_tol, left=None) -> list[int]:
     """Read the order forwards: each time the first waypoint that can still be optimal."""
     n = len(last)
     rows, row, head = inner.tolist(), first.tolist(), 0.0
@@ -284,7 +298,7 @@ def _walk(first, inner, last, tables, tie_tol, low_bits, left=None) -> list[int]
                             head + row[a] + exact.get(k, math.inf) for k, a in enumerate(left)
                         ]
                 except _OverBudget:  # many near-ties: the rest on a float64 table
-                    tables = Tables(inner, last, left, np.float64, low_bits)
+                    tables = Tables(inner, last, left, np.float64, default_low_bits(len(left)))
                     column = tables.values(remaining)
                     through = [head + row[a] + column[a] for a in left]
                 k, opt = _first_fit(through, opt, tie_tol)

@@ -17,12 +17,13 @@ a layer is kept per *group*, the popcount ``p`` of the high part, as an array ``
 blocks)``: a row per possible predecessor, every low bit (inf where absent) then only the ``p``
 high members, in ascending order; a column per low part; a block per high part, innermost, so
 that numpy's loops run along thousands of blocks. The targets are every low bit and the high
-non-members, so only the low bits waste work. The weights now differ per block; they are
+non-members, so only the low bits waste work. Here the weights differ per block; they are
 gathered once per group, ``(rows, targets, blocks)``, and serve all ``2^t`` low parts. A new low
 bit moves whole block rows of the result, a new high bit single entries (from the blocks without
 it); the result plane's extra inf row supplies the entries of absent low bits. Few low bits
-waste little but gather many weights, many low bits the reverse: 1 at 14 waypoints, 3 at 16,
-4 at 18 and 5 at 20 were fastest (measured).
+waste little but gather many weights, many low bits the reverse: 1, 2, 3 low bits at 14, 15,
+16 waypoints, 4 at 17-19, 5 at 20-21 and 6 from 22 were fastest (measured;
+:func:`mwnav.ordering.held_karp.default_low_bits`).
 
 Speed. The blocked layout cuts the min-plus temporary into pieces of at most
 :data:`mwnav.ordering.blocked.BUDGET` entries, which stay in the L2 cache. numpy gathers
@@ -47,7 +48,7 @@ from mwnav.ordering.subsets import cube, ranks
 __all__ = ["Tables", "buffer_size"]
 
 _BUDGET = 1 << 20  # entries of the dense min-plus temporary: one call per layer up to 13 waypoints
-_BUFSIZE, _LONG_ROW = 128, 150  # a ufunc buffer shorter than long rows: unbuffered, 2x faster
+_BUFSIZE = 128  # a ufunc buffer shorter than long rows (blocked.LONG_ROW): unbuffered, 2x faster
 
 
 @contextmanager
@@ -89,7 +90,7 @@ class Tables:
 
     def __init__(self, inner, last, nodes, dtype, low_bits):
         n = len(nodes)
-        self.nodes, self.identity = list(nodes), list(nodes) == list(range(n))
+        self.nodes, self.identity = list(nodes), list(nodes) == list(range(len(last)))
         self.t, self.single = (t := min(n, low_bits)), dtype == np.float32
         self.r, self.bufsize = n - t, None
         self.rank_lo, self.rank_hi = ranks(t), ranks(self.r)
@@ -106,7 +107,7 @@ class Tables:
         """Suit numpy's ufunc buffer to broadcasts over rows of ``length`` entries. Measured:
         numpy gathers rows shorter than its buffer into it, which pays for short rows but
         halves the speed on long ones."""
-        self._bufsize(_BUFSIZE if length >= _LONG_ROW else 8192)
+        self._bufsize(_BUFSIZE if length >= blocked.LONG_ROW else 8192)
 
     def _bufsize(self, size: int) -> None:
         if size != self.bufsize:  # setting it costs microseconds
