@@ -330,8 +330,9 @@ def test_a_layout_too_wide_for_its_indices_is_refused():
 
 
 def test_layouts_whose_indices_outgrow_the_cache_keep_none():
-    lay = blocked.plan(4, 15)  # 19 waypoints
-    assert lay.index_bytes > blocked._INDICES.limit >= blocked.plan(4, 14).index_bytes
-    first, inner, last = costs(19, 2, "euclidean")
+    lay = blocked.plan(5, 16)  # 21 waypoints
+    assert lay.index_bytes > blocked._INDICES.limit >= blocked.plan(5, 15).index_bytes
+    first, inner, last = costs(21, 2, "euclidean")
+    assert hk.default_low_bits(21) == 5
     hk.solve(first, inner, last)
-    assert not any(key[1:3] == (4, 15) for key in blocked._INDICES.items if key[0] != "low")
+    assert not any(key[1:3] == (5, 16) for key in blocked._INDICES.items if key[0] != "low")

@@ -3,9 +3,10 @@
 A layer ``k`` is kept per group ``p`` (the popcount of the high ``r`` bits) as an array
 ``(rows, columns, blocks)``: rows are the predecessors (the ``t`` low bits, inf where absent,
 then the ``p`` high members, ascending), columns the low parts, blocks the high parts. A
-transition writes a result plane ``(targets * columns + 1, blocks)`` per group, target-major
-(the ``t`` low bits, then the high non-members), whose last row is inf; two gathers then place
-it under the new sets.
+transition writes a result plane ``(columns * targets + 1, blocks)`` per group, column-major
+(the targets of a column are the ``t`` low bits, then the high non-members), whose last row is
+inf; two gathers then place it under the new sets: block rows for a new low bit, single entries
+for a new high bit, taken column by column with one index for every column.
 
 Everything but the costs depends only on ``(t, r)``: :func:`plan` works it out once (shapes,
 offsets, chunks, buffer sizes) and the index arrays are kept in a byte-bounded cache, so a
@@ -36,7 +37,7 @@ class _IndexCache:
 
     They depend only on the layout, so the sizes a process solves again and again (a mission's
     replans) reuse them. :func:`build` uses the cache only for layouts whose indices all fit
-    (up to 18 waypoints): a larger one would push out its own indices in every build.
+    (up to 20 waypoints): a larger one would push out its own indices in every build.
     """
 
     def __init__(self, limit: int):
@@ -67,7 +68,7 @@ class _NoCache:
         return np.ascontiguousarray(make())
 
 
-_INDICES = _IndexCache(32 << 20)
+_INDICES = _IndexCache(48 << 20)
 
 
 @lru_cache(maxsize=64)
@@ -92,7 +93,7 @@ def _low_index(t: int, s: int, targets: int) -> np.ndarray:
     rank, layers, _, _ = cube(t)
     j, masks = np.arange(t)[:, None], layers[s][None, :]
     columns = math.comb(t, s - 1)  # of the source plane
-    source = j * columns + rank[masks ^ (1 << j)]
+    source = rank[masks ^ (1 << j)] * targets + j
     return np.where(masks >> j & 1, source, targets * columns).ravel()
 
 
@@ -107,13 +108,11 @@ def _high_source(t: int, r: int, p: int) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(target), np.ascontiguousarray(block)
 
 
-def _high_index(t: int, r: int, p: int, columns: int) -> np.ndarray:
-    """Flat index into the result plane of group p - 1 (target-major, ``columns`` columns) of
-    each (member, column, block) of group p."""
+def _high_index(t: int, r: int, p: int) -> np.ndarray:
+    """Index into one column of the result plane of group p - 1, ``(targets * blocks)``, of each
+    (member, block) of group p: the same for every column."""
     target, block = _high_source(t, r, p)
-    width = math.comb(r, p - 1)
-    index = (target * (columns * width) + block)[:, None, :]
-    return index + (np.arange(columns) * width)[None, :, None]
+    return target * math.comb(r, p - 1) + block
 
 
 @dataclass(frozen=True)
@@ -122,7 +121,7 @@ class Group:
 
     p: int
     layer: tuple[int, tuple[int, int, int]]  # offset in the store, (rows, columns, blocks)
-    plane: tuple[int, int]  # offset in the workspace, rows (targets * columns + 1)
+    plane: tuple[int, int]  # offset in the workspace, rows (columns * targets + 1)
     skip: int  # leading rows left out: the low rows when the sets have no low member
     chunks: tuple[tuple[int, int, int, int, int], ...]  # columns a:b, blocks c:d, bufsize
 
@@ -189,15 +188,13 @@ def plan(t: int, r: int) -> Plan:
                 key = ("low", t, s, t + r - p)
                 low = (p, key, partial(_low_index, t, s, t + r - p))
             if p:
-                key = ("high", t, r, p, columns)
-                high = (p - 1, key, partial(_high_index, t, r, p, columns))
+                high = (p - 1, ("high", t, r, p), partial(_high_index, t, r, p))
             places.append(Place((offset, (rows, columns, blocks)), low, high))
         steps.append((tuple(groups), tuple(places)))
     weights = tuple((("w", t, r, p), partial(_weight_index, t, r, p)) for p in range(r + 1))
     entries = sum((t + p) * (t + r - p) * math.comb(r, p) for p in range(r + 1))  # weights
-    for k, d in enumerate(layers[2:], start=2):  # placements: block rows for a new low bit,
-        for p, (_, (_, cols, blocks)) in d.items():  # single entries for a new high bit
-            entries += t * cols * (k > p) + p * cols * blocks
+    entries += sum(p * math.comb(r, p) for p in range(r + 1))  # a new high bit: one per entry
+    entries += (r + 1) << t  # a new low bit: block rows, at most t C(t, s) per group
     return Plan(t, r, tuple(layers), used, work, tuple(steps), weights, 8 * entries)
 
 
@@ -246,9 +243,11 @@ def build(w: np.ndarray, to_goal: np.ndarray, t: int, bufsize: Callable[[int], N
                 np.take(planes[source], cache.get(key, make), axis=0, out=out, mode="clip")
             elif t:
                 g[:t] = np.inf
-            if place.high:
+            if place.high:  # column by column: (columns, members, blocks)
                 source, key, make = place.high
-                np.take(planes[source], cache.get(key, make), out=g[t:], mode="clip")
+                plane = planes[source][:-1].reshape(g.shape[1], -1)
+                out = g[t:].transpose(1, 0, 2)
+                np.take(plane, cache.get(key, make), axis=1, out=out, mode="clip")
     return layers
 
 
@@ -271,7 +270,7 @@ def _minplus(g, weights, chunks, buffer, h, bufsize) -> None:
     block]``, in the planned pieces (each temporary stays in cache)."""
     rows, columns, blocks = g.shape
     targets = weights.shape[1]
-    h = h.reshape(targets, columns, blocks)
+    h = h.reshape(columns, targets, blocks).transpose(1, 0, 2)  # column-major in memory
     w, src = weights[:, :, None, :], g[:, None, :, :]
     for a, b, c, d, size in chunks:
         tmp = buffer[: rows * targets * (b - a) * (d - c)].reshape(rows, targets, b - a, d - c)
