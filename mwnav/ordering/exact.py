@@ -14,7 +14,7 @@ from mwnav.ordering.problem import TIE_TOL, Cost, OrderResult, problem, result, 
 
 __all__ = ["MAX_EXACT", "exact"]
 
-MAX_EXACT = 22  # at 22: 0.38 GB traced peak, 0.7 s (the first call in a process 1.5 s)
+MAX_EXACT = 22  # at 22: 0.37 GB traced peak, 0.7 s (the first call in a process 1.4 s)
 
 
 def check_size(n: int) -> None:
