@@ -108,11 +108,12 @@ def _high_source(t: int, r: int, p: int) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(target), np.ascontiguousarray(block)
 
 
-def _high_index(t: int, r: int, p: int) -> np.ndarray:
+def _high_index(t: int, r: int, p: int, low: int) -> np.ndarray:
     """Index into one column of the result plane of group p - 1, ``(targets * blocks)``, of each
-    (member, block) of group p: the same for every column."""
+    (member, block) of group p: the same for every column. ``low``: the low targets the source
+    plane holds (none when its sets hold every low bit)."""
     target, block = _high_source(t, r, p)
-    return target * math.comb(r, p - 1) + block
+    return (target - (t - low)) * math.comb(r, p - 1) + block
 
 
 @dataclass(frozen=True)
@@ -123,6 +124,7 @@ class Group:
     layer: tuple[int, tuple[int, int, int]]  # offset in the store, (rows, columns, blocks)
     plane: tuple[int, int]  # offset in the workspace, rows (columns * targets + 1)
     skip: int  # leading rows left out: the low rows when the sets have no low member
+    low: int  # low targets kept: none when the sets hold every low bit (all would be wasted)
     chunks: tuple[tuple[int, int, int, int, int], ...]  # columns a:b, blocks c:d, bufsize
 
 
@@ -174,10 +176,12 @@ def plan(t: int, r: int) -> Plan:
     for k in range(1, n):
         groups, at = [], 0
         for p, (offset, (rows, columns, blocks)) in layers[k].items():
-            targets, skip = t + r - p, 0 if k - p else t
+            skip, low = 0 if k - p else t, 0 if k - p == t else t
+            targets = low + r - p
             chunks = _chunks(rows - skip, targets, columns, blocks)
             plane = (at, targets * columns + 1)
-            groups.append(Group(p, (offset, (rows, columns, blocks)), plane, skip, chunks))
+            layer = (offset, (rows, columns, blocks))
+            groups.append(Group(p, layer, plane, skip, low, chunks))
             at += (targets * columns + 1) * blocks
         work = max(work, at)
         places = []
@@ -188,12 +192,14 @@ def plan(t: int, r: int) -> Plan:
                 key = ("low", t, s, t + r - p)
                 low = (p, key, partial(_low_index, t, s, t + r - p))
             if p:
-                high = (p - 1, ("high", t, r, p), partial(_high_index, t, r, p))
+                low_kept = 0 if s == t else t  # in the source group (p - 1, s)
+                key = ("high", t, r, p, low_kept)
+                high = (p - 1, key, partial(_high_index, t, r, p, low_kept))
             places.append(Place((offset, (rows, columns, blocks)), low, high))
         steps.append((tuple(groups), tuple(places)))
     weights = tuple((("w", t, r, p), partial(_weight_index, t, r, p)) for p in range(r + 1))
     entries = sum((t + p) * (t + r - p) * math.comb(r, p) for p in range(r + 1))  # weights
-    entries += sum(p * math.comb(r, p) for p in range(r + 1))  # a new high bit: one per entry
+    entries += 2 * sum(p * math.comb(r, p) for p in range(r + 1))  # a new high bit, per entry
     entries += (r + 1) << t  # a new low bit: block rows, at most t C(t, s) per group
     return Plan(t, r, tuple(layers), used, work, tuple(steps), weights, 8 * entries)
 
@@ -233,7 +239,8 @@ def build(w: np.ndarray, to_goal: np.ndarray, t: int, bufsize: Callable[[int], N
             plane = work[offset : offset + rows * blocks].reshape(rows, blocks)
             plane[-1] = np.inf  # the source of absent low rows
             g = layers[k][p][group.skip :]
-            _minplus(g, weights[p][group.skip :], group.chunks, buffer, plane[:-1], bufsize)
+            w = weights[p][group.skip :, t - group.low :]
+            _minplus(g, w, group.chunks, buffer, plane[:-1], bufsize)
             planes[p] = plane
         for place, g in zip(places, layers[k + 1].values(), strict=True):
             blocks = g.shape[2]
