@@ -22,6 +22,7 @@ from scipy.spatial import cKDTree
 
 from mwnav.interfaces import Cell
 from mwnav.windows import (
+    _unwrapped_near,
     heading_change,
     nearest_index,
     point_window,
@@ -41,8 +42,6 @@ __all__ = [
     "reference_window",
     "resample_window",
 ]
-
-_TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
@@ -244,7 +243,7 @@ def build_reference_path(
     seg_yaw = np.arctan2(steps[:, 1], steps[:, 0]).astype(float)
     yaw = np.unwrap(np.append(seg_yaw[seg], seg_yaw[-1]))  # the last point keeps its segment's
     if start_yaw is not None:
-        yaw = yaw + _TWO_PI * np.round((float(start_yaw) - yaw[0]) / _TWO_PI)
+        yaw = _unwrapped_near(yaw, float(start_yaw))
 
     cell_indices = np.append(starts, total).astype(np.intp)
     arc = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))))

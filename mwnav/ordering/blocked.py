@@ -26,10 +26,17 @@ import numpy as np
 
 from mwnav.ordering.subsets import cube
 
-__all__ = ["build", "plan"]
+__all__ = ["build", "plan", "ufunc_buffer"]
 
 BUDGET = 1 << 18  # entries of a min-plus temporary per numpy call: 1 MB, in L2 (measured)
-LONG_ROW = 150  # rows at least this long run faster with a short ufunc buffer (measured)
+_LONG_ROW = 150  # rows at least this long run faster with a short ufunc buffer (measured)
+
+
+def ufunc_buffer(length: int) -> int:
+    """numpy's ufunc buffer size for broadcasts along rows of ``length`` entries. Measured:
+    numpy gathers rows shorter than its buffer into it, which pays for short rows but halves
+    the speed on long ones."""
+    return 128 if length >= _LONG_ROW else 8192
 
 
 class _IndexCache:
@@ -121,7 +128,7 @@ class Group:
     """One group's transition: where its layer and its result live, and the pieces of work."""
 
     p: int
-    layer: tuple[int, tuple[int, int, int]]  # offset in the store, (rows, columns, blocks)
+    blocks: int
     plane: tuple[int, int]  # offset in the workspace, rows (columns * targets + 1)
     skip: int  # leading rows left out: the low rows when the sets have no low member
     low: int  # low targets kept: none when the sets hold every low bit (all would be wasted)
@@ -132,7 +139,6 @@ class Group:
 class Place:
     """Where one group of the next layer takes its entries from."""
 
-    layer: tuple[int, tuple[int, int, int]]
     low: tuple | None  # (source group, cache key, maker) for a new low bit
     high: tuple | None  # the same for a new high bit
 
@@ -141,8 +147,6 @@ class Place:
 class Plan:
     """Everything of a build that depends only on the layout ``(t, r)``."""
 
-    t: int
-    r: int
     layers: tuple[dict[int, tuple[int, tuple[int, int, int]]], ...]
     size: int  # the store's entries
     work: int  # the workspace's entries (the largest layer of results)
@@ -156,7 +160,7 @@ def _chunks(rows: int, targets: int, columns: int, blocks: int) -> tuple:
     step = max(1, BUDGET // per_column)
     width = blocks if step > 1 else max(1, BUDGET // (rows * targets))  # or split blocks
     return tuple(
-        (a, min(columns, a + step), c, min(blocks, c + width), 128 if width >= LONG_ROW else 8192)
+        (a, min(columns, a + step), c, min(blocks, c + width), ufunc_buffer(width))
         for a in range(0, columns, step)
         for c in range(0, blocks, width)
     )
@@ -175,17 +179,16 @@ def plan(t: int, r: int) -> Plan:
     steps, work = [], 0
     for k in range(1, n):
         groups, at = [], 0
-        for p, (offset, (rows, columns, blocks)) in layers[k].items():
+        for p, (_, (rows, columns, blocks)) in layers[k].items():
             skip, low = 0 if k - p else t, 0 if k - p == t else t
             targets = low + r - p
             chunks = _chunks(rows - skip, targets, columns, blocks)
             plane = (at, targets * columns + 1)
-            layer = (offset, (rows, columns, blocks))
-            groups.append(Group(p, layer, plane, skip, low, chunks))
+            groups.append(Group(p, blocks, plane, skip, low, chunks))
             at += (targets * columns + 1) * blocks
         work = max(work, at)
         places = []
-        for p, (offset, (rows, columns, blocks)) in layers[k + 1].items():
+        for p in layers[k + 1]:
             s = k + 1 - p
             low = high = None
             if s:
@@ -195,13 +198,13 @@ def plan(t: int, r: int) -> Plan:
                 low_kept = 0 if s == t else t  # in the source group (p - 1, s)
                 key = ("high", t, r, p, low_kept)
                 high = (p - 1, key, partial(_high_index, t, r, p, low_kept))
-            places.append(Place((offset, (rows, columns, blocks)), low, high))
+            places.append(Place(low, high))
         steps.append((tuple(groups), tuple(places)))
     weights = tuple((("w", t, r, p), partial(_weight_index, t, r, p)) for p in range(r + 1))
     entries = sum((t + p) * (t + r - p) * math.comb(r, p) for p in range(r + 1))  # weights
     entries += 2 * sum(p * math.comb(r, p) for p in range(r + 1))  # a new high bit, per entry
     entries += (r + 1) << t  # a new low bit: block rows, at most t C(t, s) per group
-    return Plan(t, r, tuple(layers), used, work, tuple(steps), weights, 8 * entries)
+    return Plan(tuple(layers), used, work, tuple(steps), weights, 8 * entries)
 
 
 def build(w: np.ndarray, to_goal: np.ndarray, t: int, bufsize: Callable[[int], None]) -> list:
@@ -210,8 +213,8 @@ def build(w: np.ndarray, to_goal: np.ndarray, t: int, bufsize: Callable[[int], N
     ``bufsize(size)`` sets numpy's ufunc buffer size (the caller restores it).
     """
     n, dtype = len(w), w.dtype
-    lay = plan(t, n - t)
-    r, flat_w = lay.r, w.ravel()
+    r, flat_w = n - t, w.ravel()
+    lay = plan(t, r)
     store = np.empty(lay.size, dtype)  # one allocation for every layer: few page faults
     layers = [
         {p: store[o : o + math.prod(shape)].reshape(shape) for p, (o, shape) in d.items()}
@@ -235,8 +238,7 @@ def build(w: np.ndarray, to_goal: np.ndarray, t: int, bufsize: Callable[[int], N
             if p not in weights:  # used by the t + 1 layers that have p high members
                 _weights(weights, p, t, r, symmetric, flat_w, lay, cache)
             offset, rows = group.plane
-            blocks = group.layer[1][2]
-            plane = work[offset : offset + rows * blocks].reshape(rows, blocks)
+            plane = work[offset : offset + rows * group.blocks].reshape(rows, group.blocks)
             plane[-1] = np.inf  # the source of absent low rows
             g = layers[k][p][group.skip :]
             w = weights[p][group.skip :, t - group.low :]
@@ -273,7 +275,7 @@ def _weights(weights: dict, p: int, t: int, r: int, symmetric: bool, flat_w, lay
 
 
 def _minplus(g, weights, chunks, buffer, h, bufsize) -> None:
-    """``h[target * columns + col, block] = min over rows of w[target, row] + g[row, col,
+    """``h[col * targets + target, block] = min over rows of w[target, row] + g[row, col,
     block]``, in the planned pieces (each temporary stays in cache)."""
     rows, columns, blocks = g.shape
     targets = weights.shape[1]

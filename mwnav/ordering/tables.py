@@ -48,7 +48,6 @@ from mwnav.ordering.subsets import cube, ranks
 __all__ = ["Tables", "buffer_size"]
 
 _BUDGET = 1 << 20  # entries of the dense min-plus temporary: one call per layer up to 13 waypoints
-_BUFSIZE = 128  # a ufunc buffer shorter than long rows (blocked.LONG_ROW): unbuffered, 2x faster
 
 
 @contextmanager
@@ -104,10 +103,8 @@ class Tables:
                 self.layers = blocked.build(w, to_goal, t, self._bufsize)
 
     def _rows(self, length: int) -> None:
-        """Suit numpy's ufunc buffer to broadcasts over rows of ``length`` entries. Measured:
-        numpy gathers rows shorter than its buffer into it, which pays for short rows but
-        halves the speed on long ones."""
-        self._bufsize(_BUFSIZE if length >= blocked.LONG_ROW else 8192)
+        """Suit numpy's ufunc buffer to broadcasts over rows of ``length`` entries."""
+        self._bufsize(blocked.ufunc_buffer(length))
 
     def _bufsize(self, size: int) -> None:
         if size != self.bufsize:  # setting it costs microseconds
@@ -154,16 +151,10 @@ class Tables:
                 return column
         else:
             column = layer[hi.bit_count()][:, lo, self.rank_hi[hi]].tolist()
-        high = column[t:]  # the high members, ascending
-        if self.identity:
-            out = column[:t] + [math.inf] * self.r
-            while hi:  # each set bit, lowest first
-                out[t + (hi & -hi).bit_length() - 1] = high.pop(0)
-                hi &= hi - 1
-            return out
         out = [math.inf] * (max(self.nodes) + 1)
         for i in range(t):
             out[self.nodes[i]] = column[i]
-        for value, q in zip(high, (q for q in range(self.r) if hi >> q & 1), strict=True):
-            out[self.nodes[t + q]] = value
+        for value in column[t:]:  # the high members, ascending: each set bit, lowest first
+            out[self.nodes[t + (hi & -hi).bit_length() - 1]] = value
+            hi &= hi - 1
         return out
