@@ -15,12 +15,12 @@ import importlib.util
 import io
 import os
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 from urllib.parse import unquote
 
+import headless_chromium
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -33,15 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BUILD_SCRIPT = ROOT / "docs" / "book" / "build.py"
 ARTIFACTS = ROOT / "artifacts" / "book"
 LOCAL = re.compile(r"^(file|data|blob|about):")
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--use-gl=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--host-resolver-rules=MAP * ~NOTFOUND",  # belt and braces: no name resolves
-]
+CHROMIUM_ARGS = [*headless_chromium.LAUNCH_ARGS, headless_chromium.NO_NAMES]
 
 
 def _load_build_module():
@@ -159,13 +151,6 @@ def test_conf_serves_mathjax_locally_and_no_widget_scripts():
 # --- the site in a browser --------------------------------------------------------------------
 
 
-def _chromium() -> str:
-    for candidate in ("/usr/bin/chromium", shutil.which("chromium")):
-        if candidate and os.access(candidate, os.X_OK):
-            return candidate
-    pytest.skip("headless Chromium not found: .ci/run installs it (apt-get install chromium)")
-
-
 @pytest.fixture(scope="module")
 def site(tmp_path_factory) -> Path:
     """The site built in test mode; the build's time table is printed (pytest -s shows it).
@@ -187,7 +172,7 @@ def site(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def browser():
-    executable = _chromium()
+    executable = headless_chromium.executable()
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:  # a set-up error, not a reason to skip: make test installs it

@@ -9,11 +9,10 @@ objects and not from the page around them. Screenshots are kept in ``artifacts/`
 
 from __future__ import annotations
 
-import os
-import shutil
 import subprocess
 from pathlib import Path
 
+import headless_chromium
 import numpy as np
 import pytest
 from matplotlib.colors import rgb_to_hsv
@@ -28,17 +27,6 @@ pytestmark = pytest.mark.browser
 ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
 
 
-def _chromium() -> str:
-    for candidate in (
-        "/usr/bin/chromium",
-        shutil.which("chromium"),
-        shutil.which("chromium-browser"),
-    ):
-        if candidate and os.access(candidate, os.X_OK):
-            return candidate
-    pytest.skip("headless Chromium not found: .ci/run installs it (apt-get install chromium)")
-
-
 def screenshot(page: str, name: str, tmp_path: Path) -> np.ndarray:
     """Render ``page`` in headless Chromium at 800x600; returns RGB floats, keeps the PNG."""
     html_file = write_html(page, tmp_path / f"{name}.html")
@@ -46,7 +34,7 @@ def screenshot(page: str, name: str, tmp_path: Path) -> np.ndarray:
     png = ARTIFACTS / f"{name}.png"
     png.unlink(missing_ok=True)
     cmd = [
-        _chromium(),
+        headless_chromium.executable(),
         "--headless",
         "--no-sandbox",
         "--disable-gpu",
@@ -56,7 +44,7 @@ def screenshot(page: str, name: str, tmp_path: Path) -> np.ndarray:
         "--disable-background-networking",
         "--disable-component-update",
         "--disable-sync",
-        "--host-resolver-rules=MAP * ~NOTFOUND",
+        headless_chromium.NO_NAMES,
         f"--user-data-dir={tmp_path / 'profile'}",
         "--window-size=800,600",
         "--virtual-time-budget=5000",

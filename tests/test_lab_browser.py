@@ -30,6 +30,7 @@ import urllib.request
 from dataclasses import dataclass
 from pathlib import Path
 
+import headless_chromium
 import pytest
 
 pytestmark = pytest.mark.browser
@@ -37,15 +38,6 @@ pytestmark = pytest.mark.browser
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("0[1-7]_*.ipynb"))
 ARTIFACTS = ROOT / "artifacts" / "lab"
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--use-gl=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 WINDOW = {"width": 1400, "height": 1000}
 # Settings a student could set in Settings -> Settings Editor: no autosave (the test must not write
 # outputs into the committed notebooks) and every cell kept in the page (so that figures far down
@@ -126,8 +118,7 @@ class Lab:
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory):
     """``make lab`` on a free port; yields (base URL, token); shuts everything down after."""
-    if not os.access(CHROMIUM, os.X_OK):
-        pytest.skip(f"{CHROMIUM} not found: .ci/run installs it (apt-get install chromium)")
+    headless_chromium.executable()  # skips where there is none
     pytest.importorskip("playwright.sync_api", reason="pip install -e '.[test]' installs it")
     if shutil.which("make") is None:
         pytest.skip("make not found: the test starts JupyterLab through `make lab`")
@@ -223,7 +214,8 @@ def browser(lab):
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        chromium = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        executable = headless_chromium.executable()
+        chromium = p.chromium.launch(executable_path=executable, args=headless_chromium.LAUNCH_ARGS)
         try:
             yield chromium
         finally:
