@@ -17,36 +17,37 @@ from typing import TYPE_CHECKING
 # ``import mwnav`` and ``mwnav --help`` do not wait for CasADi, pymunk, networkx and scipy:
 # ``mwnav.MPC`` loads the MPC when it is first asked for, ``mwnav.sim`` the simulator.
 _WHERE = {
-    "AdaptiveWeights": "adaptive", "Features": "adaptive", "WeightSchedule": "adaptive",
+    "AdaptiveWeights": "navigation.adaptive", "Features": "navigation.adaptive",
+    "WeightSchedule": "navigation.adaptive",
     "Event": "events", "EventKind": "events",
     "Command": "interfaces", "LidarScan": "interfaces", "Observation": "interfaces",
     "Tick": "interfaces", "TickLog": "interfaces", "as_cell": "interfaces",
     "KnownMap": "mapping", "MapConfig": "mapping", "NoPath": "mapping",
-    "Metrics": "metrics",
+    "Metrics": "mission.metrics",
     "MissionConfig": "mission", "MissionResult": "mission", "Trajectory": "mission",
     "simulate": "mission",
     "MPC": "mpc", "MPCConfig": "mpc", "MPCSolution": "mpc",
-    "Navigator": "navigator", "NavigatorConfig": "navigator",
+    "Navigator": "navigation", "NavigatorConfig": "navigation",
     "order_waypoints": "ordering", "tour_cost": "ordering",
-    "PathConfig": "paths", "ReferencePath": "paths", "build_reference_path": "paths",
-    "heading_change": "paths", "nearest_index": "paths", "reference_window": "paths",
+    "PathConfig": "reference", "ReferencePath": "reference", "build_reference_path": "reference",
+    "heading_change": "reference", "nearest_index": "reference", "reference_window": "reference",
     "DiffDrive": "robot",
     "under_test": "test_mode",
     "GridWorld": "world", "InvalidWorld": "world", "Task": "world",
-    "fix_yaw": "yaw", "unwrap_towards": "yaw", "wrap_to_pi": "yaw",
+    "fix_yaw": "reference.yaw", "unwrap_towards": "reference.yaw", "wrap_to_pi": "reference.yaw",
 }  # fmt: skip
 
 if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
-    from mwnav.adaptive import AdaptiveWeights, Features, WeightSchedule
     from mwnav.events import Event, EventKind
     from mwnav.interfaces import Command, LidarScan, Observation, Tick, TickLog, as_cell
-    from mwnav.mapping import KnownMap, MapConfig, NoPath
-    from mwnav.metrics import Metrics
-    from mwnav.mission import MissionConfig, MissionResult, Trajectory, simulate
+    from mwnav.mapping.known_map import KnownMap, MapConfig, NoPath
+    from mwnav.mission.metrics import Metrics
+    from mwnav.mission.simulation import MissionConfig, MissionResult, Trajectory, simulate
     from mwnav.mpc import MPC, MPCConfig, MPCSolution
-    from mwnav.navigator import Navigator, NavigatorConfig
+    from mwnav.navigation.adaptive import AdaptiveWeights, Features, WeightSchedule
+    from mwnav.navigation.navigator import Navigator, NavigatorConfig
     from mwnav.ordering import order_waypoints, tour_cost
-    from mwnav.paths import (
+    from mwnav.reference import (
         PathConfig,
         ReferencePath,
         build_reference_path,
@@ -54,10 +55,10 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
         nearest_index,
         reference_window,
     )
+    from mwnav.reference.yaw import fix_yaw, unwrap_towards, wrap_to_pi
     from mwnav.robot import DiffDrive
     from mwnav.test_mode import under_test
-    from mwnav.world import GridWorld, InvalidWorld, Task
-    from mwnav.yaw import fix_yaw, unwrap_towards, wrap_to_pi
+    from mwnav.world.grid import GridWorld, InvalidWorld, Task
 
 
 __version__ = "0.1.0"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mwnav.adaptive import AdaptiveWeights, Features, WeightSchedule
+from mwnav.navigation.adaptive import AdaptiveWeights, Features, WeightSchedule
 
 
 def straight_window(n: int = 12, yaw: float = 0.0) -> np.ndarray:
@@ -123,7 +123,7 @@ def _window(yaw: float) -> np.ndarray:
 
 
 def test_yaw_hold_schedule_turns_holds_then_settles():
-    from mwnav.adaptive import YawHoldSchedule
+    from mwnav.navigation.adaptive import YawHoldSchedule
 
     s = YawHoldSchedule(hold_ticks=3)
     aw = AdaptiveWeights(s)
@@ -138,7 +138,7 @@ def test_yaw_hold_schedule_turns_holds_then_settles():
 
 
 def test_paper_weights_scale_controls_by_the_model_units():
-    from mwnav.adaptive import PAPER_WEIGHTS, paper_weights
+    from mwnav.navigation.adaptive import PAPER_WEIGHTS, paper_weights
     from mwnav.robot import DiffDrive
 
     robot = DiffDrive()
@@ -164,7 +164,7 @@ def test_paper_weights_scale_controls_by_the_model_units():
     ],
 )
 def test_yaw_hold_schedule_checks_its_fields(kwargs, match):
-    from mwnav.adaptive import YawHoldSchedule
+    from mwnav.navigation.adaptive import YawHoldSchedule
 
     with pytest.raises(ValueError, match=match):
         YawHoldSchedule(**kwargs)

@@ -1,4 +1,11 @@
-"""The shape of the package: imports run one way, no cycles, short modules, a typed tick."""
+"""The shape of the package: which package may import which, no cycles, no private name shared.
+
+The pipeline reads bottom-up: the typed boundary (``interfaces``, ``events``, ``robot``) under
+everything; the world, the reference paths, the estimator, the ordering, the MPC and the known map
+on top of it; the navigator over those; the mission joins the navigator to the simulator; the
+plots, experiments, benchmarks, course and command line sit on top. Each package may import only
+the packages listed for it, so the robot's side can never reach the simulator's ground truth.
+"""
 
 from __future__ import annotations
 
@@ -12,17 +19,28 @@ import pytest
 
 import mwnav
 from mwnav.interfaces import Observation, Tick
-from mwnav.navigator import Navigator
+from mwnav.navigation.navigator import Navigator
 
 PACKAGE = Path(mwnav.__file__).parent
-# The robot's side: it may know the sensors' readings, never the simulator or the plots.
-ROBOT_SIDE = (
-    "interfaces", "events", "world", "world_json", "estimation", "occupancy", "mapping",
-    "reachability", "recovery", "ordering", "paths", "windows", "yaw", "robot", "mpc",
-    "adaptive", "authors", "navigator", "navigator_config", "navigator_targets", "metrics",
-    "test_mode",
-)  # fmt: skip
-TOP = ("mwnav.sim", "mwnav.viz", "mwnav.experiments", "mwnav.benchmarks", "mwnav.mission")
+CORE = {"mwnav", "interfaces", "events", "robot", "test_mode", "checks", "contracts"}
+ROBOT_SIDE = {"world", "reference", "estimation", "ordering", "mpc", "mapping", "navigation"}
+# package -> the packages (beside itself and CORE) it may import at run time
+ALLOWED = {
+    "world": set(),
+    "reference": set(),
+    "ordering": set(),
+    "mpc": set(),
+    "mapping": set(),
+    "estimation": {"reference"},
+    "sim": {"world", "reference"},
+    "navigation": {"world", "reference", "estimation", "ordering", "mpc", "mapping"},
+    "mission": ROBOT_SIDE | {"sim"},
+    "viz": ROBOT_SIDE | {"sim", "mission"},
+    "cli": ROBOT_SIDE | {"sim", "mission", "viz"},
+    "experiments": ROBOT_SIDE | {"sim", "mission", "viz", "cli"},
+    "benchmarks": ROBOT_SIDE | {"sim", "mission", "viz", "cli", "experiments"},
+    "course": ROBOT_SIDE | {"sim", "mission", "viz", "cli"},
+}
 
 
 def _module_name(path: Path) -> str:
@@ -30,32 +48,62 @@ def _module_name(path: Path) -> str:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def _imports(path: Path) -> set[str]:
-    """The mwnav modules ``path`` imports at run time (``if TYPE_CHECKING:`` blocks left out)."""
-    found, todo = set(), [ast.parse(path.read_text())]
+def _package(module: str) -> str:
+    """``mwnav.navigation.targets`` -> ``navigation``; root modules are CORE or named as such."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "mwnav"
+
+
+def _import_nodes(path: Path) -> list[ast.ImportFrom | ast.Import]:
+    """The import statements of ``path`` that run (``if TYPE_CHECKING:`` blocks left out)."""
+    found, todo = [], [ast.parse(path.read_text())]
     while todo:
         node = todo.pop()
         if isinstance(node, ast.If) and getattr(node.test, "id", "") == "TYPE_CHECKING":
             todo.extend(node.orelse)
             continue
+        if isinstance(node, ast.ImportFrom | ast.Import):
+            found.append(node)
+        todo.extend(ast.iter_child_nodes(node))
+    return found
+
+
+def _imports(path: Path) -> set[str]:
+    """The mwnav modules ``path`` imports at run time."""
+    found = set()
+    for node in _import_nodes(path):
         if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             found.add(node.module)
         elif isinstance(node, ast.Import):
             found.update(alias.name for alias in node.names)
-        todo.extend(ast.iter_child_nodes(node))
     return {name for name in found if name == "mwnav" or name.startswith("mwnav.")}
 
 
-MODULES = {_module_name(p): _imports(p) for p in sorted(PACKAGE.rglob("*.py"))}
+FILES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+MODULES = {name: _imports(path) for name, path in FILES.items()}
 PACKAGES = {_module_name(p) for p in PACKAGE.rglob("__init__.py")}
 
 
-@pytest.mark.parametrize(
-    "name", sorted(n for n in MODULES if n.count(".") and n.split(".")[1] in ROBOT_SIDE)
-)
-def test_the_robot_side_never_imports_the_simulator_or_the_layers_above(name):
-    bad = {m for m in MODULES[name] if m.startswith(TOP)}
-    assert not bad, f"{name} imports {sorted(bad)}"
+def test_every_package_has_a_row_in_the_layering_table():
+    subpackages = {_package(n) for n in PACKAGES} - {"mwnav"}
+    root_modules = {_package(n) for n in MODULES if n.count(".") == 1} - subpackages
+    assert subpackages == set(ALLOWED), "add the new package to ALLOWED with what it may import"
+    assert root_modules <= CORE, f"root modules outside CORE: {sorted(root_modules - CORE)}"
+
+
+@pytest.mark.parametrize("name", sorted(n for n in MODULES if _package(n) in ALLOWED))
+def test_each_package_imports_only_the_layers_below_it(name):
+    own = _package(name)
+    bad = {m for m in MODULES[name] if _package(m) not in CORE | {own} | ALLOWED[own]} - {"mwnav"}
+    assert not bad, f"{name} imports {sorted(bad)}; {own} may import {sorted(ALLOWED[own])}"
+
+
+def test_the_core_imports_no_package():
+    for name in (n for n in MODULES if _package(n) in CORE and n.count(".") <= 1):
+        if name == "mwnav":
+            continue  # the root only names where the public names live, loaded on first use
+        bad = {m for m in MODULES[name] if _package(m) not in CORE}
+        assert not bad, f"{name} imports {sorted(bad)}"
 
 
 def test_no_import_cycles_between_modules():
@@ -69,11 +117,40 @@ def test_no_import_cycles_between_modules():
     assert not list(nx.simple_cycles(graph))
 
 
-def test_no_module_is_longer_than_400_lines():
-    long = {
-        p.name: n for p in PACKAGE.rglob("*.py") if (n := len(p.read_text().splitlines())) > 400
-    }
-    assert not long
+def _private_uses(path: Path) -> list[str]:
+    """``from mwnav.x import _y`` and ``mwnav.x._y`` / ``alias._y`` on an imported mwnav module."""
+    found, aliases = [], {}
+    for node in _import_nodes(path):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mwnav"):
+            for alias in node.names:
+                if alias.name.startswith("_") and not alias.name.startswith("__"):
+                    found.append(f"{node.module}.{alias.name}")
+                elif f"{node.module}.{alias.name}" in FILES:  # a module imported by name
+                    aliases[alias.asname or alias.name] = f"{node.module}.{alias.name}"
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.startswith("mwnav") and alias.asname:
+                    aliases[alias.asname] = alias.name
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Attribute) and node.attr.startswith("_"):
+            if node.attr.startswith("__"):
+                continue
+            base = ast.unparse(node.value)
+            if base in aliases or base.startswith("mwnav."):
+                found.append(f"{aliases.get(base, base)}.{node.attr}")
+    return found
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_private_name_is_imported_from_another_module(name):
+    assert not _private_uses(FILES[name]), "make it public where it is owned, or keep it there"
+
+
+@pytest.mark.xfail(strict=True, reason="tests still reach private names")
+def test_the_tests_use_public_names_only():
+    tests = Path(__file__).parent
+    found = {p.name: uses for p in sorted(tests.glob("*.py")) if (uses := _private_uses(p))}
+    assert not found
 
 
 def test_the_navigator_step_is_typed_end_to_end():

@@ -9,19 +9,19 @@ import numpy as np
 import pytest
 
 import mwnav
-from mwnav.adaptive import Features, paper_weights
-from mwnav.authors import (
+from mwnav.mapping import KnownMap, MapConfig
+from mwnav.mpc import MPC, MPCConfig
+from mwnav.navigation.adaptive import Features, paper_weights
+from mwnav.navigation.authors import (
     ScanVoteRule,
     StoppedReach,
     SwitchTiedWeights,
     authors_references,
     known_map_options,
 )
-from mwnav.mapping import KnownMap, MapConfig
-from mwnav.mpc import MPC, MPCConfig
-from mwnav.navigator_config import NavigatorConfig
-from mwnav.navigator_targets import TargetPlanner
-from mwnav.paths import build_reference_path
+from mwnav.navigation.config import NavigatorConfig
+from mwnav.navigation.targets import TargetPlanner
+from mwnav.reference.paths import build_reference_path
 
 N = 10
 X_REF = np.column_stack([0.08 * np.arange(1, N + 1), np.zeros(N), np.zeros(N)])

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from mwnav.benchmarks import compare
-from mwnav.cli_checks import UsageError
+from mwnav.cli.checks import UsageError
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -3,7 +3,7 @@
 import subprocess
 import sys
 
-from mwnav.cli import COMMANDS, main
+from mwnav.cli.main import COMMANDS, main
 
 
 def test_usage_lists_every_command(capsys):
@@ -34,6 +34,9 @@ def test_bench_mission_prints_the_tally_and_the_time_split(capsys):
 
 def test_console_script_runs_as_a_module():
     done = subprocess.run(
-        [sys.executable, "-m", "mwnav.cli", "--help"], capture_output=True, text=True, timeout=60
+        [sys.executable, "-m", "mwnav.cli", "--help"],
+        capture_output=True,
+        text=True,
+        timeout=60,
     )
     assert done.returncode == 0 and "bench ordering" in done.stdout

@@ -15,7 +15,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from mwnav.cli import main
+from mwnav.cli.main import main
 
 
 class WorkStarted(AssertionError):
@@ -249,7 +249,7 @@ def test_through_a_process(argv, words):
 
 
 def test_run_offers_exactly_the_noise_presets():
-    from mwnav.run_cli import NOISE_NAMES
+    from mwnav.cli.run import NOISE_NAMES
     from mwnav.sim import NOISE_PRESETS
 
     assert NOISE_NAMES == NOISE_PRESETS

@@ -10,7 +10,7 @@ import pytest
 from course_toys import toy_notebook
 from nbformat.v4 import new_code_cell, new_notebook
 
-from mwnav.cli import main
+from mwnav.cli.main import main
 from mwnav.course import exercises
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,7 +11,7 @@ import pytest
 
 from mwnav.course import exercises, run_check
 from mwnav.mapping import KnownMap
-from mwnav.occupancy import MapConfig, OccupancyGrid
+from mwnav.mapping.occupancy import MapConfig, OccupancyGrid
 from mwnav.ordering.permutations import sample_ranks, unrank
 
 LESSONS = ("01", "02", "03")

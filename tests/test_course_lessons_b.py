@@ -17,11 +17,11 @@ import numpy as np
 import pytest
 
 import mwnav
-from mwnav.adaptive import AdaptiveWeights, WeightSchedule
 from mwnav.course import exercises, lesson04, lesson05, lesson06, run_check
 from mwnav.estimation import EstimatorConfig, PoseEstimator
-from mwnav.metrics import jerk_paper
+from mwnav.mission.metrics import jerk_paper
 from mwnav.mpc import MPC, MPCConfig
+from mwnav.navigation.adaptive import AdaptiveWeights, WeightSchedule
 from mwnav.robot import step, unicycle
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -150,7 +150,7 @@ def test_shift_without_the_yaw_wrap_or_the_pose():
 
 
 def test_cte_to_the_vertices_or_the_infinite_lines():
-    from mwnav.metrics import nearest_point_distance
+    from mwnav.mission.metrics import nearest_point_distance
 
     assert "nearest vertex" in _feedback("05.cross_track_error", nearest_point_distance)
 

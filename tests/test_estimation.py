@@ -15,7 +15,7 @@ import pytest
 from scipy.stats import chi2
 
 from mwnav.estimation import EstimatorConfig, PoseEstimator
-from mwnav.yaw import wrap_to_pi
+from mwnav.reference.yaw import wrap_to_pi
 
 DT = 0.1
 # Sensor noise levels (gps_std m, gps_dropout, imu_std rad, imu_dropout), as in the noise presets.

@@ -11,14 +11,14 @@ import pytest
 
 from mwnav import GridWorld
 from mwnav.benchmarks.soak import false_reaches
-from mwnav.contact import ContactConfig, ContactGuard
+from mwnav.cli.run import FAULT_NAMES
 from mwnav.estimation import EstimatorConfig, PoseEstimator
 from mwnav.events import EventKind
 from mwnav.interfaces import LidarScan, Observation
-from mwnav.localization import LocalizationConfig, LocalizationMonitor
 from mwnav.mission import MissionConfig, default_max_time, simulate
-from mwnav.navigator import Navigator
-from mwnav.run_cli import FAULT_NAMES
+from mwnav.navigation.contact import ContactConfig, ContactGuard
+from mwnav.navigation.localization import LocalizationConfig, LocalizationMonitor
+from mwnav.navigation.navigator import Navigator
 from mwnav.sim import (
     FAULT_PRESETS,
     GpsConfig,
@@ -311,7 +311,7 @@ def test_default_max_time_scales_with_the_task_and_a_timeout_is_an_event():
 def test_no_target_is_claimed_while_the_estimate_is_not_certain_enough():
     from dataclasses import replace
 
-    from mwnav.navigator import NavigatorConfig
+    from mwnav.navigation.navigator import NavigatorConfig
 
     world = GridWorld(5, (0, 0), (4, 0), [(2, 0)], [])
     strict = LocalizationConfig(reach_max_std=0.005)  # the filter's std stays near 0.02 m here
@@ -334,7 +334,7 @@ def test_no_target_is_claimed_while_the_estimate_is_not_certain_enough():
     ],
 )
 def test_bad_fault_options_are_one_line_errors(argv, capsys):
-    from mwnav.cli import main
+    from mwnav.cli.main import main
 
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -342,7 +342,7 @@ def test_bad_fault_options_are_one_line_errors(argv, capsys):
 
 
 def test_consistency_and_narrow_print_their_tables(capsys):
-    from mwnav.cli import main
+    from mwnav.cli.main import main
 
     assert main(["bench", "consistency", "--worlds", "1", "--faults", "none", "gps-gone"]) == 0
     out = capsys.readouterr().out

@@ -6,8 +6,8 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from mwnav.grid_search import free_adjacency, free_components, hop_distances
 from mwnav.mapping import KnownMap
+from mwnav.mapping.grid_search import free_adjacency, free_components, hop_distances
 
 
 @pytest.mark.parametrize("seed", range(5))

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mwnav import ordering as o
-from mwnav.ordering.heuristic import HeuristicConfig, _fast_tsp_matrix, _open_path
+from mwnav.ordering.heuristic import HeuristicConfig, fast_tsp_matrix, open_path
 from mwnav.ordering.local_search import improve
 from mwnav.ordering.problem import path_cost, problem
 
@@ -80,13 +80,13 @@ def test_small_instances_are_exact():
 def test_the_fast_tsp_encoding_keeps_start_and_goal_at_the_ends():
     start, waypoints, goal = _instance(25, 3)
     nodes, matrix = problem(start, waypoints, goal, "euclidean")
-    dist = np.array(_fast_tsp_matrix(matrix, o.greedy(start, waypoints, goal).cost))
+    dist = np.array(fast_tsp_matrix(matrix, o.greedy(start, waypoints, goal).cost))
     m = len(nodes)
     assert dist.shape == (m + 1, m + 1) and (dist == dist.T).all() and dist.max() <= 65535
     assert dist[m, 0] == dist[m, m - 1] == 0 and (dist[m, 1 : m - 1] == 65535).all()
-    assert _open_path([m, 0, 3, 1, 2, m - 1], m) == [0, 3, 1, 2, m - 1]
-    assert _open_path([1, 2, m - 1, m, 0, 3], m) == [0, 3, 1, 2, m - 1]
-    assert _open_path([m, 0, 1, m - 1, 2, 3], m) is None
+    assert open_path([m, 0, 3, 1, 2, m - 1], m) == [0, 3, 1, 2, m - 1]
+    assert open_path([1, 2, m - 1, m, 0, 3], m) == [0, 3, 1, 2, m - 1]
+    assert open_path([m, 0, 1, m - 1, 2, 3], m) is None
 
 
 def test_auto_is_exact_up_to_its_limit_and_heuristic_beyond(monkeypatch):

@@ -27,7 +27,7 @@ def _loaded_after(code: str) -> list[str]:
     "code",
     [
         "import mwnav",
-        "from mwnav.cli import main\nimport contextlib, io\n"
+        "from mwnav.cli.main import main\nimport contextlib, io\n"
         "with contextlib.redirect_stdout(io.StringIO()):\n    assert main(['--help']) == 0",
     ],
     ids=["import mwnav", "mwnav --help"],

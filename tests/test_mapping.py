@@ -8,7 +8,7 @@ import networkx as nx
 import numpy as np
 import pytest
 
-import mwnav.mapping as mapping
+import mwnav.mapping.known_map as mapping
 from mwnav.mapping import KnownMap, MapConfig, NoPath
 from mwnav.world import GridWorld
 
@@ -321,7 +321,7 @@ def _pass_throughs_reference(grid, ox, oy, dx, dy, r, weight):
 @pytest.mark.parametrize("cell_size", [1.0, 0.7])
 def test_flat_pass_throughs_evolve_the_same_log_odds_to_the_last_bit(cell_size):
     """Noisy scans from noisy poses, some sensors off the grid: the same map after every scan."""
-    from mwnav.occupancy import OccupancyGrid
+    from mwnav.mapping.occupancy import OccupancyGrid
     from mwnav.sim import LidarConfig, SimConfig, Simulator, noise_preset
 
     class Reference(OccupancyGrid):

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mwnav.metrics import Metrics, cross_track_error, jerk_paper, jerk_true, rms
+from mwnav.mission.metrics import Metrics, cross_track_error, jerk_paper, jerk_true, rms
 
 
 def test_cross_track_error_is_distance_to_segments_not_vertices():
@@ -68,7 +68,7 @@ def test_metrics_to_dict_and_table():
 
 # --- the paper's reading: distance to the nearest reference point ------------------------------
 def test_nearest_point_distance_counts_the_gap_between_points():
-    from mwnav.metrics import nearest_point_distance
+    from mwnav.mission.metrics import nearest_point_distance
 
     line = np.array([[0.0, 0.0], [0.25, 0.0], [0.5, 0.0]])
     assert nearest_point_distance(np.array([0.125, 0.0]), line) == pytest.approx(0.125)
@@ -82,7 +82,7 @@ def test_nearest_point_distance_counts_the_gap_between_points():
     st.floats(-6, 6),
 )
 def test_nearest_point_is_never_nearer_than_the_polyline(vertices, x, y):
-    from mwnav.metrics import nearest_point_distance
+    from mwnav.mission.metrics import nearest_point_distance
 
     poly = np.array(vertices)
     near = nearest_point_distance(np.array([x, y]), poly)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mwnav import Features, GridWorld, MPCConfig
-from mwnav.cli import main as cli_main
+from mwnav.cli.main import main as cli_main
 from mwnav.events import EventKind
 from mwnav.mission import MissionConfig, MissionResult, simulate
 
@@ -149,8 +149,8 @@ def test_noisy_sensors_with_the_pose_filter_still_complete_the_mission():
 def test_success_is_judged_against_the_ground_truth(monkeypatch):
     # Make the navigator wrongly give up on a reachable waypoint (as a falsely confirmed wall
     # would): the goal is still reached, but the mission is not a success.
-    import mwnav.navigator_targets as targets
-    from mwnav.reachability import Reachability, check_reachability
+    import mwnav.navigation.targets as targets
+    from mwnav.mapping.reachability import Reachability, check_reachability
 
     def walled_2_2(known_map, source, target):
         if tuple(target) == (2, 2):
@@ -165,7 +165,7 @@ def test_success_is_judged_against_the_ground_truth(monkeypatch):
 
 
 def test_time_consistent_window_option_completes_with_the_rti_solver():
-    from mwnav.navigator import NavigatorConfig
+    from mwnav.navigation.navigator import NavigatorConfig
 
     config = MissionConfig(navigator=NavigatorConfig(resample_window=True))
     result = simulate(_regression_world(), mpc=MPCConfig(solver="rti"), config=config)

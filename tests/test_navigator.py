@@ -9,7 +9,7 @@ import pytest
 from mwnav import Features, GridWorld, MPCConfig
 from mwnav.events import EventKind
 from mwnav.mission import simulate
-from mwnav.navigator import Navigator, NavigatorConfig
+from mwnav.navigation.navigator import Navigator, NavigatorConfig
 from mwnav.sim import Simulator
 
 

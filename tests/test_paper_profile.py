@@ -8,11 +8,11 @@ from dataclasses import replace
 import pytest
 
 import mwnav
-from mwnav.adaptive import YawHoldSchedule, paper_weights
 from mwnav.events import EventKind
 from mwnav.mpc import MPCConfig
-from mwnav.navigator import NavigatorConfig
-from mwnav.paths import PathConfig
+from mwnav.navigation.adaptive import YawHoldSchedule, paper_weights
+from mwnav.navigation.navigator import NavigatorConfig
+from mwnav.reference.paths import PathConfig
 
 
 @pytest.mark.parametrize(

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mwnav.paths import (
+from mwnav.reference import (
     PathConfig,
     build_reference_path,
     heading_change,
@@ -283,7 +283,7 @@ def test_heading_change():
 
 
 def test_resample_window_spaces_points_evenly_along_the_path():
-    from mwnav.paths import resample_window
+    from mwnav.reference import resample_window
 
     cells = [(0, 0), (1, 0), (2, 0), (2, 1), (2, 2)]
     path = build_reference_path(cells, config=PathConfig(), adaptive=True)

@@ -7,7 +7,7 @@ import pytest
 
 import mwnav
 from mwnav.mission import MissionConfig
-from mwnav.navigator import NavigatorConfig
+from mwnav.navigation.navigator import NavigatorConfig
 
 
 @pytest.mark.parametrize(

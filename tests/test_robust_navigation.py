@@ -12,10 +12,10 @@ from mwnav import GridWorld, MPCConfig, under_test
 from mwnav.events import EventKind
 from mwnav.interfaces import LidarScan, Observation
 from mwnav.mapping import KnownMap
+from mwnav.mapping.reachability import check_reachability
 from mwnav.mission import MissionConfig, simulate
-from mwnav.navigator import Navigator
-from mwnav.reachability import check_reachability
-from mwnav.recovery import backoff_is_free
+from mwnav.navigation.navigator import Navigator
+from mwnav.navigation.recovery import backoff_is_free
 from mwnav.sim import noise_preset
 
 
@@ -64,7 +64,7 @@ def test_unreachable_is_withheld_until_the_walls_are_confirmed():
     # waypoint beyond it really is cut off on the map. The navigator must look at the suspect
     # before giving the waypoint up, and say so.
     from mwnav.mapping import MapConfig
-    from mwnav.navigator import NavigatorConfig
+    from mwnav.navigation.navigator import NavigatorConfig
 
     config = NavigatorConfig(map=MapConfig.paper())
     _, nav, sim, events = _drive_with_gap_blocked(config)

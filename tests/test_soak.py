@@ -10,7 +10,7 @@ import pytest
 
 import mwnav
 from mwnav.benchmarks import soak
-from mwnav.cli import main as cli_main
+from mwnav.cli.main import main as cli_main
 
 COLUMNS = [
     "noise",

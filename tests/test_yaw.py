@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mwnav.yaw import fix_yaw, unwrap_towards, wrap_to_pi
+from mwnav.reference.yaw import fix_yaw, unwrap_towards, wrap_to_pi
 
 PI = math.pi
 angles = st.floats(min_value=-PI, max_value=PI, allow_nan=False)
@@ -128,7 +128,7 @@ def test_unwrapping_gives_algorithm_2s_yaw_error(cur, ref):
     st.floats(min_value=-PI / 2, max_value=PI / 2),
 )
 def test_reference_window_first_yaw_matches_algorithm_2(cur, path_yaw, bend):
-    from mwnav.paths import ReferencePath, reference_window
+    from mwnav.reference import ReferencePath, reference_window
 
     # A two-point path whose yaws are any continuous pair (a path's yaw leaves [-pi, pi]).
     points = np.array([[0.0, 0.0], [1.0, 0.0]])

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from mwnav.benchmarks.mission import add_world_options, machine
-from mwnav.cli_checks import Parser, UsageError, int_range
+from mwnav.cli.checks import Parser, UsageError, int_range
 
 __all__ = ["WORKER", "main"]
 

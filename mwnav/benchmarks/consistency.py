@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from mwnav.cli_checks import Parser, float_range, int_range
+from mwnav.cli.checks import Parser, float_range, int_range
 
 __all__ = ["build_parser", "consistency", "main"]
 
@@ -44,9 +44,9 @@ def consistency(world, *, sim_config, seed: int = 0, max_time: float = 240.0) ->
         lists of floats; ``error``, ``std``: per-tick position error (m) and std (m).
     """
     from mwnav.mission import MissionConfig, with_sensor_specs
-    from mwnav.navigator import Navigator, navigation_mpc
+    from mwnav.navigation.navigator import Navigator, navigation_mpc
+    from mwnav.reference.yaw import wrap_to_pi
     from mwnav.sim import Simulator
-    from mwnav.yaw import wrap_to_pi
 
     config = MissionConfig(sim=sim_config)
     mpc = navigation_mpc()
@@ -116,7 +116,7 @@ def summarize(name: str, runs: list[dict[str, list]]) -> dict[str, object]:
 
 def build_parser() -> Parser:
     """The argument parser of ``mwnav bench consistency``."""
-    from mwnav.run_cli import FAULT_NAMES, NOISE_NAMES
+    from mwnav.cli.run import FAULT_NAMES, NOISE_NAMES
 
     p = Parser(prog="mwnav bench consistency", description=__doc__.split("\n\n")[0])
     p.add_argument(

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from mwnav.benchmarks.mission import machine
-from mwnav.cli_checks import Parser, UsageError, int_range
+from mwnav.cli.checks import Parser, UsageError, int_range
 from mwnav.sim.lidar import cell_boxes, wall_boxes
 
 __all__ = ["irsim_world", "main"]

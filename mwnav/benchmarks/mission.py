@@ -29,10 +29,10 @@ import platform
 
 import numpy as np
 
-from mwnav.cli_checks import Parser, int_range
+from mwnav.cli.checks import Parser, int_range
+from mwnav.cli.run import NOISE_NAMES, parse_obstacles
 from mwnav.experiments.command import cpu_model
 from mwnav.mpc.config import SOLVERS
-from mwnav.run_cli import NOISE_NAMES, _obstacles
 
 __all__ = ["machine", "main", "mission_row", "stage_table"]
 
@@ -104,7 +104,7 @@ def add_world_options(p: Parser) -> None:
     p.add_argument("--waypoints", type=int_range(0, 200), default=10, help="waypoints (default 10)")
     p.add_argument(
         "--obstacles",
-        type=_obstacles,
+        type=parse_obstacles,
         default=None,
         help="N or LO-HI obstacles (default 25-35 %% of the cells: 25-35 at size 10)",
     )

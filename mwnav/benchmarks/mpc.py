@@ -18,7 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from mwnav.cli_checks import Parser, int_range
+from mwnav.cli.checks import Parser, int_range
 from mwnav.mpc import MPC, MPCConfig
 from mwnav.robot import step
 

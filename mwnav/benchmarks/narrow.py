@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 
-from mwnav.cli_checks import Parser, float_range, int_range
+from mwnav.cli.checks import Parser, float_range, int_range
 
 __all__ = ["build_parser", "main", "serpentine"]
 
@@ -38,7 +38,7 @@ def serpentine(cell_size: float):
 def drive(world, *, config, seed: int, max_time: float = 300.0) -> tuple[int, bool]:
     """The loop of :func:`mwnav.simulate` without its size check: (contacts, goal reached)."""
     from mwnav.mission import with_sensor_specs
-    from mwnav.navigator import Navigator, navigation_mpc
+    from mwnav.navigation.navigator import Navigator, navigation_mpc
     from mwnav.sim import Simulator
 
     mpc = navigation_mpc()
@@ -55,7 +55,7 @@ def drive(world, *, config, seed: int, max_time: float = 300.0) -> tuple[int, bo
 
 def build_parser() -> Parser:
     """The argument parser of ``mwnav bench narrow``."""
-    from mwnav.run_cli import NOISE_NAMES
+    from mwnav.cli.run import NOISE_NAMES
 
     p = Parser(prog="mwnav bench narrow", description=__doc__.split("\n\n")[0])
     p.add_argument(

@@ -37,7 +37,7 @@ from functools import partial
 import numpy as np
 
 from mwnav import ordering
-from mwnav.ordering.heuristic import _fast_tsp_matrix, _open_path
+from mwnav.ordering.heuristic import fast_tsp_matrix, open_path
 from mwnav.ordering.problem import path_cost, problem
 from mwnav.world import GridWorld
 
@@ -171,16 +171,16 @@ def measure_large(n: int, *, instances: int, repeats: int, seed: int, size: int 
             row.times.setdefault(name, []).extend(times)
             costs[name] = [r.cost for r in results]
         scale_to = ordering.greedy(start, waypoints, goal).cost
-        dist = _fast_tsp_matrix(matrix, scale_to)
+        dist = fast_tsp_matrix(matrix, scale_to)
         call = partial(fast_tsp.find_tour, dist, duration_seconds=1.0, max_threads=1)
         times, tours = _timed(call, 1)
         row.times.setdefault("find_tour 1 s", []).extend(times)
-        costs["find_tour 1 s"] = [path_cost(matrix, _open_path(list(t), m)) for t in tours]
+        costs["find_tour 1 s"] = [path_cost(matrix, open_path(list(t), m)) for t in tours]
         if elkai is not None:
             far = (np.asarray(dist, dtype=float) / (_FAR - 1) * scale_to).tolist()
             times, tours = _timed(partial(_elkai, elkai, far), repeats)
             row.times.setdefault("elkai", []).extend(times)
-            costs["elkai"] = [path_cost(matrix, _open_path(list(t), m)) for t in tours]
+            costs["elkai"] = [path_cost(matrix, open_path(list(t), m)) for t in tours]
         best = min(min(v) for v in costs.values())
         for name, values in costs.items():
             row.gaps.setdefault(name, []).extend(100 * (c - best) / best for c in values)

@@ -32,7 +32,7 @@ from pathlib import Path
 
 from mwnav.benchmarks.judge import ending, false_reaches
 from mwnav.benchmarks.soak_report import is_clean, markdown, replay_command, summarize
-from mwnav.cli_checks import (
+from mwnav.cli.checks import (
     MAX_JOBS,
     Parser,
     float_range,

@@ -31,7 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from mwnav.cli_checks import UsageError
+from mwnav.cli.checks import UsageError
 from mwnav.course.report import ExerciseGrade, Report, format_table, write_csv
 
 __all__ = [
@@ -294,8 +294,8 @@ def grade_folder(folder: Path, *, limits: GradeLimits | None = None) -> list[Rep
 
 def main(argv: list[str] | None = None) -> int:
     """``mwnav grade``; returns the exit code."""
-    from mwnav.cli_checks import Parser, float_range, int_range, output_file
-    from mwnav.cli_checks import prepare_outputs as prepare
+    from mwnav.cli.checks import Parser, float_range, int_range, output_file
+    from mwnav.cli.checks import prepare_outputs as prepare
 
     parser = Parser(
         prog="mwnav grade",

@@ -1,6 +1,7 @@
 """Lesson 01's exercises: a cell's log-odds from one scan, the cells a ray crosses, blocked or free.
 
-The three pieces of :mod:`mwnav.occupancy` and :class:`mwnav.mapping.KnownMap` the lesson teaches:
+The three pieces of :mod:`mwnav.mapping.occupancy` and :class:`mwnav.mapping.KnownMap` the lesson
+teaches:
 
 - ``01.log_odds_update``: ``L <- clip(L + clip(l_hit h - l_free p, +-scan_cap), l_min, l_max)``;
 - ``01.ray_samples``: the pass-through samples of one ray, every tenth of a cell from the sensor,
@@ -18,7 +19,7 @@ import numpy as np
 
 from mwnav.course.exercise import Exercise
 from mwnav.mapping import KnownMap
-from mwnav.occupancy import MapConfig, OccupancyGrid
+from mwnav.mapping.occupancy import MapConfig, OccupancyGrid
 
 __all__ = ["BLOCKED_AFTER", "LOG_ODDS_UPDATE", "RAY_SAMPLES"]
 

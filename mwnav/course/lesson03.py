@@ -7,7 +7,8 @@
 - ``03.unwrap_yaw``: a yaw sequence made continuous, each step brought within pi by whole turns
   (the sequence form of Algorithm 2; what ``numpy.unwrap`` does for the path's yaw).
 
-The references are :func:`mwnav.paths.build_reference_path` (its points and the number of points
+The references are :func:`mwnav.reference.paths.build_reference_path` (its points and the number of
+points
 it puts on each segment) and ``numpy.unwrap``, which mwnav applies to the path's yaw.
 """
 
@@ -18,7 +19,7 @@ import math
 import numpy as np
 
 from mwnav.course.exercise import Exercise
-from mwnav.paths import PathConfig, build_reference_path
+from mwnav.reference.paths import PathConfig, build_reference_path
 
 __all__ = ["PATH_POINTS", "SEGMENT_RESOLUTIONS", "UNWRAP_YAW"]
 
@@ -218,7 +219,7 @@ def one_segment(fn):
 
 # --- 03.unwrap_yaw -----------------------------------------------------------------------------
 def _unwrap_yaw(yaws) -> np.ndarray:
-    """What :func:`mwnav.paths.build_reference_path` does to the yaws of its points."""
+    """What :func:`mwnav.reference.paths.build_reference_path` does to the yaws of its points."""
     return np.unwrap(np.asarray(yaws, dtype=float))
 
 

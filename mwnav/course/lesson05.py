@@ -2,11 +2,13 @@
 
 - ``05.cross_track_error``: the distance from a point to a polyline (to its segments);
 - ``05.next_mode``: the weight mode from the heading change and the yaw error, with hysteresis,
-  as :class:`mwnav.adaptive.AdaptiveWeights` switches it;
+  as :class:`mwnav.navigation.adaptive.AdaptiveWeights` switches it;
 - ``05.jerk_true``: the mean absolute second derivative of a velocity (eq. 15-16 fixed).
 
-The references are :func:`mwnav.metrics.cross_track_error`, :func:`mwnav.metrics.jerk_true` and
-an adapter that feeds :class:`~mwnav.adaptive.AdaptiveWeights` a window and a pose with the given
+The references are :func:`mwnav.mission.metrics.cross_track_error`,
+:func:`mwnav.mission.metrics.jerk_true` and
+an adapter that feeds :class:`~mwnav.navigation.adaptive.AdaptiveWeights` a window and a pose with
+the given
 heading change and yaw error.
 """
 
@@ -14,9 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from mwnav.adaptive import MODES, AdaptiveWeights, WeightSchedule
 from mwnav.course.exercise import Exercise, close
-from mwnav.metrics import cross_track_error, jerk_paper, jerk_true, nearest_point_distance
+from mwnav.mission.metrics import cross_track_error, jerk_paper, jerk_true, nearest_point_distance
+from mwnav.navigation.adaptive import MODES, AdaptiveWeights, WeightSchedule
 
 __all__ = ["CROSS_TRACK_ERROR", "JERK_TRUE", "NEXT_MODE"]
 

@@ -23,7 +23,7 @@ import numpy as np
 from mwnav.course.exercise import Exercise
 from mwnav.ordering import order_waypoints, tour_cost
 from mwnav.ordering.greedy import greedy
-from mwnav.yaw import wrap_to_pi
+from mwnav.reference.yaw import wrap_to_pi
 
 __all__ = ["EKF_PREDICT", "GPS_UPDATE", "STRATEGY"]
 

@@ -232,7 +232,7 @@ def write_student(source_dir: Path | str, out_dir: Path | str) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m mwnav.course.student [SOURCE_DIR] [OUT_DIR]``: exit 0, or 2 with one line."""
-    from mwnav.cli_checks import Parser
+    from mwnav.cli.checks import Parser
 
     parser = Parser(
         prog="python -m mwnav.course.student",

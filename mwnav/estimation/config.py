@@ -24,7 +24,7 @@ _MIN_GPS_STD = 1e-3
 _MIN_IMU_STD = 1e-4
 
 
-def _number(value: object) -> bool:
+def is_number(value: object) -> bool:
     return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
 
 
@@ -102,17 +102,17 @@ class EstimatorConfig:
                 if value < 0:
                     raise ValueError(f"EstimatorConfig.max_rejections must be >= 0, got {value!r}")
             elif f.name == "gate_probability":
-                if not (_number(value) and 0 < value < 1):
+                if not (is_number(value) and 0 < value < 1):
                     raise ValueError(
                         f"EstimatorConfig.gate_probability must be in (0, 1), got {value!r}"
                     )
             elif f.name in positive:
-                if not (_number(value) and 0 < value < math.inf):
+                if not (is_number(value) and 0 < value < math.inf):
                     raise ValueError(
                         f"EstimatorConfig.{f.name} must be a finite number > 0, got {value!r}; "
                         "for a noise-free sensor use EstimatorConfig.from_noise or a small value"
                     )
-            elif not (_number(value) and 0 <= value < math.inf):
+            elif not (is_number(value) and 0 <= value < math.inf):
                 raise ValueError(
                     f"EstimatorConfig.{f.name} must be a finite number >= 0, got {value!r}"
                 )
@@ -151,7 +151,7 @@ class EstimatorConfig:
             given.append(("odometry_std_rel", odometry_std_rel))
             overrides = {"v_std_rel": odometry_std_rel, "w_std_rel": odometry_std_rel, **overrides}
         for name, value in given:
-            if not (_number(value) and 0 <= value < math.inf):
+            if not (is_number(value) and 0 <= value < math.inf):
                 raise ValueError(f"from_noise: {name} must be a finite number >= 0, got {value!r}")
         return cls(
             gps_std=max(float(gps_std), _MIN_GPS_STD),
@@ -192,7 +192,7 @@ class SensorCounts:
     dropped: int = 0
 
 
-def _reading(value: object, size: int, name: str) -> Sequence[float] | None:
+def reading_or_none(value: object, size: int, name: str) -> Sequence[float] | None:
     """``value`` as ``size`` floats; None if missing or not finite (a dropout)."""
     if value is None:
         return None

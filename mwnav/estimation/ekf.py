@@ -8,8 +8,14 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.stats import chi2
 
-from mwnav.estimation.config import EstimatorConfig, SensorCounts, Status, _number, _reading
-from mwnav.yaw import wrap_to_pi
+from mwnav.estimation.config import (
+    EstimatorConfig,
+    SensorCounts,
+    Status,
+    is_number,
+    reading_or_none,
+)
+from mwnav.reference.yaw import wrap_to_pi
 
 __all__ = ["PoseEstimator"]
 
@@ -46,7 +52,7 @@ class PoseEstimator:
         cfg = EstimatorConfig() if config is None else config
         if not isinstance(cfg, EstimatorConfig):
             raise TypeError(f"config must be an EstimatorConfig, got {type(cfg).__name__}")
-        pose = _reading(pose0, 3, "pose0")
+        pose = reading_or_none(pose0, 3, "pose0")
         if pose is None:
             raise ValueError(f"pose0 must be three finite numbers (x, y, yaw), got {pose0!r}")
         self.config = cfg
@@ -157,7 +163,7 @@ class PoseEstimator:
 
     @staticmethod
     def _finite(value: object, name: str) -> float:
-        if not _number(value) or not math.isfinite(value):  # type: ignore[arg-type]
+        if not is_number(value) or not math.isfinite(value):  # type: ignore[arg-type]
             raise ValueError(f"{name} must be a finite number, got {value!r}")
         if name == "dt" and value <= 0:  # type: ignore[operator]
             raise ValueError(f"dt must be > 0 (s), got {value!r}")
@@ -194,7 +200,7 @@ class PoseEstimator:
         """
         if xy is None:
             return self._record("gps", "dropped")
-        z = _reading(xy, 2, "gps")
+        z = reading_or_none(xy, 2, "gps")
         if z is None:
             return self._record("gps", "dropped")
         return self._record("gps", self._update_xy(float(z[0]), float(z[1])))
@@ -215,7 +221,7 @@ class PoseEstimator:
         """
         if yaw is None:
             return self._record("imu", "dropped")
-        z = _reading(yaw, 1, "imu_yaw")
+        z = reading_or_none(yaw, 1, "imu_yaw")
         if z is None:
             return self._record("imu", "dropped")
         return self._record("imu", self._update_yaw(float(wrap_to_pi(float(z[0]) - self._x[2]))))
@@ -342,7 +348,7 @@ class PoseEstimator:
         (1, True)
         """
         dt = self._finite(dt, "dt")
-        u = _reading(odometry, 2, "odometry")
+        u = reading_or_none(odometry, 2, "odometry")
         if u is None:
             v, w = self._last_odometry
             sv, sw = self._odometry_std(v, w)

@@ -21,7 +21,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
-from mwnav.cli_checks import (
+from mwnav.cli.checks import (
     MAX_JOBS,
     float_range,
     int_range,
@@ -149,7 +149,7 @@ def check_run_arguments(args: argparse.Namespace, parser: argparse.ArgumentParse
 def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argparse.Namespace:
     """Parse ``argv`` (default ``sys.argv[1:]``), check it, and create the ``--out`` folder.
 
-    Errors are one line with exit code 2 (:func:`mwnav.cli_checks.one_line_errors`), before any
+    Errors are one line with exit code 2 (:func:`mwnav.cli.checks.one_line_errors`), before any
     task runs.
 
     Examples

@@ -11,21 +11,25 @@ navigator as it is:
   (``replan="every_tick"``);
 - reached when the norm of the (x, y, yaw) error is below 0.16 (``reach_rule="norm"``);
 - the map: more than 65 LiDAR points in one scan block a cell for good, and the waypoint cells
-  within 0.85 m of the robot are protected (``scan_votes``, :class:`mwnav.authors.ScanVoteRule`);
+  within 0.85 m of the robot are protected (``scan_votes``,
+  :class:`mwnav.navigation.authors.ScanVoteRule`);
 - the reference path: 4 points per cell, every second dropped on straight runs
-  (:meth:`mwnav.paths.PathConfig.paper`); the MPC's references at consecutive path points; the
+  (:meth:`mwnav.reference.paths.PathConfig.paper`); the MPC's references at consecutive path
+  points; the
   nearest point by a KD-tree query on (x, y, yaw) (``nearest_by="xyyaw"``);
 - the reference speed: the top speed on every stage, -1.5 (their units: -0.15 m/s) past the
   path's end (``speed_reference="top"``, ``end_speed``);
 - the adaptive horizon: stage weights zeroed beyond the references + 3 (``adaptive_horizon``,
   ``MPCConfig.stage_weights``);
-- weights: their adaptive yaw-hold schedule (:class:`mwnav.adaptive.YawHoldSchedule`), and the
+- weights: their adaptive yaw-hold schedule (:class:`mwnav.navigation.adaptive.YawHoldSchedule`),
+  and the
   fixed weights and speed bounds tied to the switches (``switch_tied``,
-  :class:`mwnav.authors.SwitchTiedWeights`: with turn correction off Q = (56190, 56190, 19990),
+  :class:`mwnav.navigation.authors.SwitchTiedWeights`: with turn correction off Q = (56190, 56190,
+  19990),
   R = (500, 30) and bounds of +-2 of their units; with adaptive weights and adaptive resolution
   both off R1 = 7);
 - the controller: N = 20 and their ``step_horizon = 0.15`` s as the MPC's dt and the control
-  period (``MissionConfig.paper().mpc``, :func:`mwnav.authors.authors_mpc`), IPOPT.
+  period (``MissionConfig.paper().mpc``, :func:`mwnav.navigation.authors.authors_mpc`), IPOPT.
 
 What their code has that has no counterpart here is left at mwnav's values: the simulator and
 its tick (Webots' basic time step is not in their code), the sensors' frames and the recovery

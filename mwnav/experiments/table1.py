@@ -2,7 +2,8 @@
 
 ``mwnav table1`` drives the closed loop (:func:`mwnav.mission.simulate`) through the same random
 paper worlds (``GridWorld.random(seed)``: 10 waypoints, 25-35 obstacles, start (0, 0), goal
-(9, 9)) once per combination of :class:`mwnav.adaptive.Features`, and reports Table I's columns
+(9, 9)) once per combination of :class:`mwnav.navigation.adaptive.Features`, and reports Table I's
+columns
 (RMS cross-track error, linear and angular jerk by eq. 15-16 as printed, traversal time) beside
 the paper's, plus what the paper leaves out: the jerks in true units (m/s^3, rad/s^3),
 collisions, the success rate and the control frequency of the whole stack.
@@ -11,7 +12,7 @@ collisions, the success rate and the control frequency of the whole stack.
 (:meth:`mwnav.MissionConfig.paper`: every setting of their ``participant_controller.py`` listed
 in :mod:`mwnav.experiments.profiles`, with their MPC), and every row also carries the metrics as
 the paper most likely computed them: the distance to the nearest reference point and eq. 15-16
-on the commanded velocities (:mod:`mwnav.metrics`). :mod:`mwnav.experiments.table1_claims`
+on the commanded velocities (:mod:`mwnav.mission.metrics`). :mod:`mwnav.experiments.table1_claims`
 checks Section VI's claims on two runs side by side.
 """
 
@@ -59,7 +60,7 @@ def _combo(row: dict) -> tuple[bool, bool, bool]:
 
 
 def _features(task: RunTask):
-    from mwnav.adaptive import Features
+    from mwnav.navigation.adaptive import Features
 
     return Features(
         adaptive_resolution=bool(task.param("adaptive_resolution")),

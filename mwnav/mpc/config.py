@@ -78,7 +78,8 @@ class MPCConfig:
         The authors' model takes its controls in wheel units (``wheel_rad = rob_diam = 1`` in
         ``participant_controller.py``, thisisjaskaran/multi-waypoint-indoor-navigation), so it
         predicts ``1 / r`` times the real speed and ``L / (2 r)`` times the real turn rate:
-        :func:`mwnav.authors.authors_mpc` sets those factors to predict as their MPC does.
+        :func:`mwnav.navigation.authors.authors_mpc` sets those factors to predict as their MPC
+        does.
     stage_weights : bool
         Give every stage's cost its own factor, N more parameters passed to
         :meth:`~mwnav.mpc.MPC.solve` (default all ones): an adaptive horizon zeroes the stages

@@ -80,7 +80,7 @@ class HeuristicConfig:
             raise ValueError(f"HeuristicConfig.kicks must be an int >= 0, got {self.kicks!r}")
 
 
-def _fast_tsp_matrix(matrix: np.ndarray, scale_to: float) -> list[list[int]]:
+def fast_tsp_matrix(matrix: np.ndarray, scale_to: float) -> list[list[int]]:
     """The open path's costs as fast-tsp's closed tour: a dummy node between goal and start."""
     m = len(matrix)
     scaled = np.rint(np.minimum(matrix * (_FAR - 1) / scale_to, _FAR - 1))
@@ -91,7 +91,7 @@ def _fast_tsp_matrix(matrix: np.ndarray, scale_to: float) -> list[list[int]]:
     return dist.tolist()
 
 
-def _open_path(tour: list[int], m: int) -> list[int] | None:
+def open_path(tour: list[int], m: int) -> list[int] | None:
     """fast-tsp's closed tour as the open node sequence 0 ... m - 1, or None if it is not one."""
     k = tour.index(m)
     path = tour[k + 1 :] + tour[:k]
@@ -133,9 +133,9 @@ def search(
     top = path_cost(np.where(np.isfinite(matrix), matrix, 0.0), start)
     scale_to = max(top, float(finite.max(initial=0.0)) / (_FAR - 1), 1e-300)
     tour = fast_tsp.find_tour(
-        _fast_tsp_matrix(matrix, scale_to), duration_seconds=config.seconds, max_threads=1
+        fast_tsp_matrix(matrix, scale_to), duration_seconds=config.seconds, max_threads=1
     )
-    seq = _open_path(list(tour), m) or start
+    seq = open_path(list(tour), m) or start
     if path_cost(matrix, seq) > path_cost(matrix, start):
         seq = start
     return improve(matrix, seq)

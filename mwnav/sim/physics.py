@@ -42,6 +42,7 @@ import numpy as np
 import pymunk
 
 from mwnav.interfaces import Observation
+from mwnav.reference.yaw import wrap_to_pi
 from mwnav.robot import DiffDrive, body_velocity, saturate, wheel_speeds
 from mwnav.sim.config import SimConfig
 from mwnav.sim.lidar import (
@@ -58,8 +59,7 @@ from mwnav.sim.sensors import (
     read_imu,
     read_odometry,
 )
-from mwnav.world import Cell, GridWorld
-from mwnav.yaw import wrap_to_pi
+from mwnav.world.grid import Cell, GridWorld
 
 __all__ = ["Contact", "SimConfig", "Simulator"]
 

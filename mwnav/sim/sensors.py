@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mwnav.interfaces import Observation
-from mwnav.yaw import wrap_to_pi
+from mwnav.reference.yaw import wrap_to_pi
 
 __all__ = [
     "GpsConfig",

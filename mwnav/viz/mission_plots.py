@@ -14,7 +14,7 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
-from mwnav.viz.plots_base import FIG1, Cell, Palette, _ax, _center, _draw_world, _number
+from mwnav.viz.plots_base import FIG1, Cell, Palette, axes_or_new, cell_xy, draw_world, number_tour
 
 __all__ = ["event_cells", "event_positions", "plot_controls", "plot_mission"]
 
@@ -36,7 +36,7 @@ def event_positions(result, kind: str) -> np.ndarray:
         return np.zeros((0, 2))
     if t.size == 0:
         cs = result.world.cell_size
-        return np.array([_center(e.cell, cs) for e in events if e.cell is not None]).reshape(-1, 2)
+        return np.array([cell_xy(e.cell, cs) for e in events if e.cell is not None]).reshape(-1, 2)
     times = np.array([e.t for e in events], dtype=float)
     return np.column_stack([np.interp(times, t, tr.x), np.interp(times, t, tr.y)])
 
@@ -68,9 +68,9 @@ def plot_mission(
     -------
     Axes
     """
-    ax = _ax(ax)
+    ax = axes_or_new(ax)
     world = result.world
-    handles = _draw_world(ax, world, result.discovered, palette)
+    handles = draw_world(ax, world, result.discovered, palette)
     for k, pts in enumerate(result.paths):
         pts = np.asarray(pts, dtype=float).reshape(-1, 2)
         label = "reference paths" if k == 0 else None
@@ -88,10 +88,10 @@ def plot_mission(
     elif len(xy):
         style = dict(color=palette.trajectory, linewidth=2.0, zorder=3.5)
         ax.plot(*xy.T, "-", gid="trajectory", label="trajectory", **style)
-    _number(ax, list(result.order), world.cell_size)
+    number_tour(ax, list(result.order), world.cell_size)
     bad = event_cells(result, "waypoint_unreachable")
     if bad:
-        c = np.array([_center(cell, world.cell_size) for cell in bad])
+        c = np.array([cell_xy(cell, world.cell_size) for cell in bad])
         style = dict(marker="X", s=220, facecolors="white", edgecolors=palette.unreachable)
         ax.scatter(*c.T, linewidths=1.5, zorder=5, gid="unreachable", **style)
         ax.collections[-1].set_label(f"unreachable ({len(bad)})")

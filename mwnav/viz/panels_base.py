@@ -1,6 +1,6 @@
 """What every notebook panel of :mod:`mwnav.viz.widgets` is built on.
 
-A panel is an ``ipywidgets.VBox`` subclass of :class:`_Panel`: its controls on top, then the
+A panel is an ``ipywidgets.VBox`` subclass of :class:`Panel`: its controls on top, then the
 picture at its natural size with a label (``panel.label``, HTML) beside it. The picture is a
 matplotlib ``Figure`` (``panel.fig``, not registered with pyplot, so nothing pops up twice)
 rendered to PNG into an ``ipywidgets.Image`` (``panel.image``): it works in any front-end and
@@ -8,8 +8,8 @@ headless, with no ipympl. A subclass builds its controls, calls ``_observe`` on 
 should redraw, and implements ``update()``, which draws on ``panel.fig`` and ends with
 ``_render()``.
 
-The same drawing serves the course site: :meth:`_Panel.render` gives the picture for given
-control values (what the widget shows after a user sets them), and :meth:`_Panel.precompute`
+The same drawing serves the course site: :meth:`Panel.render` gives the picture for given
+control values (what the widget shows after a user sets them), and :meth:`Panel.precompute`
 renders a grid of values (``site_grid()``, a few values per control) for the site's own script
 to swap without a kernel (:func:`site_frames` collects them from a notebook's shown panels).
 """
@@ -29,10 +29,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
-from mwnav.adaptive import Features
+from mwnav.navigation.adaptive import Features
 
 
-class _Panel(widgets.VBox):
+class Panel(widgets.VBox):
     """A VBox: the controls on top, then the picture with the label to its right.
 
     The picture keeps its natural size: a flex box stretches its children to its width by
@@ -157,11 +157,11 @@ class _Panel(widgets.VBox):
         raise NotImplementedError
 
 
-_PANELS: weakref.WeakValueDictionary[str, _Panel] = weakref.WeakValueDictionary()
+_PANELS: weakref.WeakValueDictionary[str, Panel] = weakref.WeakValueDictionary()
 
 
 def site_frames(model_ids: Sequence[str]) -> dict[str, dict]:
-    """:meth:`_Panel.precompute` of every live panel among ``model_ids`` that has a site grid.
+    """:meth:`Panel.precompute` of every live panel among ``model_ids`` that has a site grid.
 
     The course site's build calls this in a notebook's kernel, after the notebook ran, with the
     model ids of the panels its outputs show (the ``check`` panels of the asserts are left out).
@@ -178,19 +178,19 @@ def slider_width(description: str) -> str:
     return f"{round(14 + 0.55 * len(description))}em"
 
 
-def _slider(description: str, value, lo, hi, step, *, kind=widgets.FloatSlider, **kw):
+def slider(description: str, value, lo, hi, step, *, kind=widgets.FloatSlider, **kw):
     layout = widgets.Layout(width=slider_width(description), max_width="100%")
     return kind(value=value, min=lo, max=hi, step=step, description=description,
                 continuous_update=False, style={"description_width": "initial"}, layout=layout,
                 **kw)  # fmt: skip
 
 
-def _row(*controls: widgets.Widget) -> widgets.HBox:
+def row(*controls: widgets.Widget) -> widgets.HBox:
     """Controls side by side, wrapping onto a new line where the cell is narrow."""
     return widgets.HBox(list(controls), layout=widgets.Layout(flex_flow="row wrap"))
 
 
-def _disc(x, y, r):
+def disc(x, y, r):
     return Circle((x, y), r, color="#8e44ad", zorder=7, gid="robot")
 
 

@@ -13,18 +13,18 @@ from dataclasses import dataclass
 import ipywidgets as widgets
 import numpy as np
 
-from mwnav.adaptive import Features
 from mwnav.mission import MissionConfig, simulate
 from mwnav.mpc import MPC, MPCConfig
-from mwnav.paths import nearest_index, reference_window
+from mwnav.navigation.adaptive import Features
+from mwnav.reference.windows import nearest_index, reference_window
 from mwnav.robot import step
 from mwnav.viz.panels_base import (
-    _Panel,
-    _row,
-    _slider,
+    Panel,
     feature_boxes,
     features_of,
     metrics_table,
+    row,
+    slider,
 )
 from mwnav.viz.plots import plot_reference_path, plot_world
 
@@ -79,14 +79,14 @@ def track(path, pose, config: MPCConfig, *, ticks: int, speed: float) -> Shootin
                          mpc.build_time)  # fmt: skip
 
 
-class ShootingPanel(_Panel):
+class ShootingPanel(Panel):
     """A horizon slider; both transcriptions solve the same problem at that horizon."""
 
     def __init__(self, path, pose, config: MPCConfig, ticks: int, speed: float, horizons):
         self.path, self.pose, self.config = path, tuple(pose), config
         self.ticks, self.speed = ticks, speed
         lo, hi, stride = horizons
-        self.horizon = _slider("horizon N", config.horizon, lo, hi, stride, kind=widgets.IntSlider)
+        self.horizon = slider("horizon N", config.horizon, lo, hi, stride, kind=widgets.IntSlider)
         super().__init__([self.horizon], figsize=(6.4, 4.4))
         self._primary(self.horizon)
         self._cache: dict[tuple[str, int], ShootingStats] = {}
@@ -183,7 +183,7 @@ def _run_name(features: Features, config: MPCConfig) -> str:
     return f"{name}, Q {qx:g}/{qy:g}/{qyaw:g}, R {rv:g}/{rw:g}"
 
 
-class AdaptivePanel(_Panel):
+class AdaptivePanel(Panel):
     """Feature toggles and Q, R sliders; Run drives one mission and overlays it on the last one."""
 
     def __init__(self, world, features, mpc: MPCConfig, max_time: float, mission: MissionConfig):
@@ -191,13 +191,13 @@ class AdaptivePanel(_Panel):
         boxes = feature_boxes(self, features)
         qx, _, qyaw = mpc.Q
         rv, rw = mpc.R
-        self.q_xy = _slider("Q x, y", qx, 0.0, 50.0, 0.5)
-        self.q_yaw = _slider("Q yaw", qyaw, 0.0, 20.0, 0.1)
-        self.r_v = _slider("R v", rv, 0.0, 5.0, 0.05)
-        self.r_w = _slider("R w", rw, 0.0, 2.0, 0.01)
+        self.q_xy = slider("Q x, y", qx, 0.0, 50.0, 0.5)
+        self.q_yaw = slider("Q yaw", qyaw, 0.0, 20.0, 0.1)
+        self.r_v = slider("R v", rv, 0.0, 5.0, 0.05)
+        self.r_w = slider("R w", rw, 0.0, 2.0, 0.01)
         self.run_button = widgets.Button(description="Run", button_style="primary")
         self.run_button.on_click(lambda _button: self.run())
-        controls = [_row(*boxes), _row(self.q_xy, self.q_yaw), _row(self.r_v, self.r_w),
+        controls = [row(*boxes), row(self.q_xy, self.q_yaw), row(self.r_v, self.r_w),
                     self.run_button]  # fmt: skip
         super().__init__(controls, figsize=(6.4, 5.2))
         self._primary(self.turn_correction)

@@ -7,17 +7,17 @@ from __future__ import annotations
 
 import ipywidgets as widgets
 
-from mwnav.adaptive import Features
 from mwnav.mission import simulate
+from mwnav.navigation.adaptive import Features
 from mwnav.viz.html import mission_html, show_html
 from mwnav.viz.panels_base import (
-    _Panel,
-    _row,
-    _slider,
+    Panel,
     checkbox,
     feature_boxes,
     features_of,
     metrics_table,
+    row,
+    slider,
 )
 from mwnav.viz.plots import plot_mission
 from mwnav.world import GridWorld
@@ -25,7 +25,7 @@ from mwnav.world import GridWorld
 __all__ = ["MissionPanel", "mission_panel"]
 
 
-class MissionPanel(_Panel):
+class MissionPanel(Panel):
     """World seed, features, method and gamma; Run simulates and shows plot, metrics and 3-D."""
 
     METHODS = ("exact", "best_cost", "probabilistic", "greedy")
@@ -35,15 +35,15 @@ class MissionPanel(_Panel):
         self.seed = widgets.BoundedIntText(value=seed, min=0, max=10**9, description="world seed")
         boxes = feature_boxes(self, features)
         self.method = widgets.Dropdown(options=self.METHODS, value=method, description="method")
-        self.gamma = _slider("gamma", gamma, 1.0, 8.0, 0.1)
+        self.gamma = slider("gamma", gamma, 1.0, 8.0, 0.1)
         self.show_animation = checkbox(animation, "3-D animation")
         self.run_button = widgets.Button(description="Run", button_style="primary")
         self.run_button.on_click(lambda _button: self.run())
         self.animation = widgets.HTML()
         self.seed.layout = widgets.Layout(width="14em")
         self.method.layout = widgets.Layout(width="16em")
-        controls = [_row(self.seed, self.method, self.gamma), _row(*boxes),
-                    _row(self.show_animation, self.run_button)]  # fmt: skip
+        controls = [row(self.seed, self.method, self.gamma), row(*boxes),
+                    row(self.show_animation, self.run_button)]  # fmt: skip
         super().__init__(controls, figsize=(6.4, 5.0))
         self._primary(self.adaptive_resolution)  # then Run: the same settings redraw the same
         self.children = (*self.children, self.animation)

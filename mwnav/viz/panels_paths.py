@@ -12,10 +12,11 @@ from dataclasses import dataclass
 import ipywidgets as widgets
 import numpy as np
 
-from mwnav.paths import PathConfig, build_reference_path, nearest_index, reference_window
-from mwnav.viz.panels_base import _disc, _Panel, _slider
+from mwnav.reference.paths import PathConfig, build_reference_path
+from mwnav.reference.windows import nearest_index, reference_window
+from mwnav.reference.yaw import fix_yaw
+from mwnav.viz.panels_base import Panel, disc, slider
 from mwnav.viz.plots import plot_reference_path
-from mwnav.yaw import fix_yaw
 
 __all__ = [
     "CorrectiveTurnPanel",
@@ -52,12 +53,12 @@ class YawFix:
         return "counter-clockwise" if self.turn > 0 else "clockwise"
 
 
-class YawDialsPanel(_Panel):
+class YawDialsPanel(Panel):
     """Two sliders (current and reference yaw); a dial shows the turn with and without the fix."""
 
     def __init__(self, yaw_cur: float, yaw_ref: float):
-        self.yaw_cur = _slider("current yaw (rad)", yaw_cur, -math.pi, math.pi, 0.01)
-        self.yaw_ref = _slider("reference yaw (rad)", yaw_ref, -math.pi, math.pi, 0.01)
+        self.yaw_cur = slider("current yaw (rad)", yaw_cur, -math.pi, math.pi, 0.01)
+        self.yaw_ref = slider("reference yaw (rad)", yaw_ref, -math.pi, math.pi, 0.01)
         super().__init__([self.yaw_cur, self.yaw_ref], figsize=(4.2, 4.2))
         self._primary(self.yaw_ref)
         self.result: YawFix | None = None
@@ -121,17 +122,17 @@ def yaw_dials_panel(yaw_cur: float = math.pi, yaw_ref: float = -math.pi / 2) -> 
 
 
 # --- 03: resolution and the corrective turn ---------------------------------------------------
-class PathResolutionPanel(_Panel):
+class PathResolutionPanel(Panel):
     """Sliders for the fixed and adaptive resolutions of one cell path (Fig. 3)."""
 
     def __init__(self, cells, cell_size: float):
         self.cells, self.cell_size = list(cells), cell_size
         base = PathConfig()
         self.adaptive = widgets.Checkbox(value=True, description="adaptive resolution")
-        self.resolution = _slider("resolution", base.resolution, 0, 12, 1, kind=widgets.IntSlider)
-        self.turn_resolution = _slider("turn resolution", base.turn_resolution, 0, 12, 1,
+        self.resolution = slider("resolution", base.resolution, 0, 12, 1, kind=widgets.IntSlider)
+        self.turn_resolution = slider("turn resolution", base.turn_resolution, 0, 12, 1,
                                        kind=widgets.IntSlider)  # fmt: skip
-        self.straight_resolution = _slider("straight resolution", base.straight_resolution, 0,
+        self.straight_resolution = slider("straight resolution", base.straight_resolution, 0,
                                            12, 1, kind=widgets.IntSlider)  # fmt: skip
         controls = [self.adaptive, self.resolution, self.turn_resolution, self.straight_resolution]
         super().__init__(controls, figsize=(5.6, 4.6))
@@ -180,15 +181,15 @@ def path_resolution_panel(cells, *, cell_size: float = 1.0) -> PathResolutionPan
     return PathResolutionPanel(cells, cell_size)
 
 
-class CorrectiveTurnPanel(_Panel):
+class CorrectiveTurnPanel(Panel):
     """Slide the robot along an L-shaped path; see which reference points the MPC is given."""
 
     def __init__(self, cells, cell_size: float, horizon: int):
         self.horizon = horizon
         self.path = build_reference_path(cells, cell_size=cell_size, adaptive=False)
-        self.distance = _slider("robot along path (m)", 0.0, 0.0, round(self.path.length, 2), 0.05)
+        self.distance = slider("robot along path (m)", 0.0, 0.0, round(self.path.length, 2), 0.05)
         self.turn_correction = widgets.Checkbox(value=True, description="turn correction")
-        self.threshold = _slider("threshold (m)", PathConfig().turn_threshold, 0.05, 2.0, 0.01)
+        self.threshold = slider("threshold (m)", PathConfig().turn_threshold, 0.05, 2.0, 0.01)
         super().__init__([self.distance, self.turn_correction, self.threshold], figsize=(5, 4.6))
         self._primary(self.distance)
         self.window: np.ndarray | None = None
@@ -213,7 +214,7 @@ class CorrectiveTurnPanel(_Panel):
         plot_reference_path(p, ax=ax, cell_size=p.cell_size, color="0.7", label="path")
         ax.plot(w[:, 0], w[:, 1], "o-", color="#1f4fe0", ms=5, zorder=6, gid="window",
                 label=f"window ({len(np.unique(w[:, :2], axis=0))} distinct points)")  # fmt: skip
-        ax.add_patch(_disc(pose[0], pose[1], 0.27 * p.cell_size))
+        ax.add_patch(disc(pose[0], pose[1], 0.27 * p.cell_size))
         ax.legend(fontsize=8, loc="best")
         turns = p.turn_indices[p.turn_indices >= start]
         # The filter acts only on a turn inside the window; the threshold only when it is on.

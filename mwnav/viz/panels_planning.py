@@ -15,7 +15,7 @@ import networkx as nx
 import numpy as np
 
 from mwnav import ordering
-from mwnav.viz.panels_base import _disc, _Panel, _slider
+from mwnav.viz.panels_base import Panel, disc, slider
 from mwnav.viz.plots import plot_known_map
 from mwnav.world import GridWorld
 
@@ -75,7 +75,7 @@ class MappingFrame:
                    None if odds is None else np.array(odds))  # fmt: skip
 
 
-class MappingReplayPanel(_Panel):
+class MappingReplayPanel(Panel):
     """A slider over the recorded frames: the evidence, blocked cells, the graph and the scan."""
 
     def __init__(self, world, frames: list[MappingFrame]):
@@ -85,7 +85,7 @@ class MappingReplayPanel(_Panel):
         # One colour scale for the whole replay: the range of every frame's evidence.
         evidence = [f.votes if f.log_odds is None else f.log_odds for f in self.frames]
         self.limits = (float(min(e.min() for e in evidence)), float(max(e.max() for e in evidence)))
-        self.frame = _slider("frame", 0, 0, len(frames) - 1, 1, kind=widgets.IntSlider)
+        self.frame = slider("frame", 0, 0, len(frames) - 1, 1, kind=widgets.IntSlider)
         self.play = widgets.Play(value=0, min=0, max=len(frames) - 1, interval=PLAY_MIN_MS)
         widgets.jslink((self.play, "value"), (self.frame, "value"))
         super().__init__([widgets.HBox([self.play, self.frame])], figsize=(6.4, 5.2))
@@ -118,7 +118,7 @@ class MappingReplayPanel(_Panel):
             ax.scatter(f.hits[:, 0], f.hits[:, 1], s=2, color="#00a0c0", zorder=6, gid="hits")
         x, y, yaw = f.pose
         r = 0.27 * self.world.cell_size
-        ax.add_patch(_disc(x, y, r))
+        ax.add_patch(disc(x, y, r))
         ax.plot([x, x + r * math.cos(yaw)], [y, y + r * math.sin(yaw)], color="w", zorder=8)
         self.label.value = (
             f"t = {f.t:.1f} s &nbsp; {len(f.blocked)} cells blocked &nbsp; "
@@ -174,15 +174,15 @@ class OrderingPoint:
     ms: float
 
 
-class OrderingPanel(_Panel):
+class OrderingPanel(Panel):
     """Sliders for gamma and the number of tour points; Fig. 6's two curves, live."""
 
     def __init__(self, n, gamma, n_range, worlds, repeats, gammas, seed):
         self.worlds, self.repeats, self.gammas, self.seed = worlds, repeats, tuple(gammas), seed
         self.n_range = tuple(n_range)
-        self.n_waypoints = _slider("waypoints N (start, goal incl.)", n, *n_range, 1,
+        self.n_waypoints = slider("waypoints N (start, goal incl.)", n, *n_range, 1,
                                    kind=widgets.IntSlider)  # fmt: skip
-        self.gamma = _slider("gamma", gamma, 1.0, max(self.gammas), 0.1)
+        self.gamma = slider("gamma", gamma, 1.0, max(self.gammas), 0.1)
         super().__init__([self.n_waypoints, self.gamma], figsize=(6.4, 4.0))
         self._primary(self.gamma)
         self._instances: dict[int, list] = {}

@@ -33,13 +33,13 @@ from mwnav.viz.plots_base import (
     FIG1,
     Cell,
     Palette,
-    _ax,
-    _cells,
-    _center,
-    _draw_world,
-    _grid,
-    _markers,
-    _number,
+    axes_or_new,
+    cell_set,
+    cell_xy,
+    draw_grid,
+    draw_markers,
+    draw_world,
+    number_tour,
 )
 
 __all__ = [
@@ -96,16 +96,16 @@ def plot_world(
     >>> [t.get_text() for t in ax.texts if t.get_gid() == "order-label"]
     ['1', '2', '3']
     """
-    ax = _ax(ax)
+    ax = axes_or_new(ax)
     cs = world.cell_size
-    handles = _draw_world(ax, world, known, palette)
+    handles = draw_world(ax, world, known, palette)
     if order is not None and len(order):
         stops = [world.start, *order]
         style = dict(arrowstyle="-|>", mutation_scale=12, linewidth=1.5, shrinkA=6, shrinkB=8)
         for a, b in zip(stops[:-1], stops[1:], strict=False):
-            ab = _center(a, cs), _center(b, cs)
+            ab = cell_xy(a, cs), cell_xy(b, cs)
             ax.add_patch(FancyArrowPatch(*ab, color=palette.path, zorder=2, gid="tour", **style))
-        _number(ax, order, cs)
+        number_tour(ax, order, cs)
         handles.append(Patch(color=palette.path, label="tour"))
     if legend:
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8)
@@ -148,13 +148,13 @@ def plot_reference_path(
     >>> len(ax.collections[0].get_offsets())
     3
     """
-    ax = _ax(ax)
+    ax = axes_or_new(ax)
     color = color or FIG1.path
     pts = np.asarray(path.points, dtype=float).reshape(-1, 2)
     yaw = np.asarray(path.yaw, dtype=float).reshape(-1)
     cells = getattr(path, "cells", None)
     if cells is not None and len(cells):
-        c = np.array([_center(cell, cell_size) for cell in cells])
+        c = np.array([cell_xy(cell, cell_size) for cell in cells])
         ax.plot(c[:, 0], c[:, 1], ":", color="0.5", linewidth=1, label="cell path", zorder=1)
     label = label or f"{len(pts)} points"
     ax.scatter(*pts.T, s=14, color=color, zorder=3, gid="path-points", label=label)
@@ -213,7 +213,7 @@ def plot_known_map(
     >>> len(ax.collections[-1].get_segments()) == m.graph.number_of_edges()
     True
     """
-    ax = _ax(ax)
+    ax = axes_or_new(ax)
     odds = getattr(known_map, "log_odds", None)
     evidence = np.asarray(known_map.votes if odds is None else odds, dtype=float)
     size = evidence.shape[0]
@@ -233,20 +233,20 @@ def plot_known_map(
         image = ax.imshow(evidence.T, cmap="PuOr_r", norm=norm, alpha=0.45, zorder=0, **style)
         label = "occupancy log-odds"
     ax.figure.colorbar(image, ax=ax, shrink=0.8, label=label)
-    _grid(ax, size, cs, palette)
-    for i, j in sorted(_cells(known_map)):
+    draw_grid(ax, size, cs, palette)
+    for i, j in sorted(cell_set(known_map)):
         square = Rectangle((i * cs, j * cs), cs, cs, facecolor=palette.obstacle, alpha=0.85)
         ax.add_patch(square).set(zorder=1, gid="blocked")
     if world is not None:
-        for i, j in sorted(_cells(world.obstacles)):
+        for i, j in sorted(cell_set(world.obstacles)):
             square = Rectangle((i * cs, j * cs), cs, cs, fill=False, edgecolor=palette.collision)
             ax.add_patch(square).set(linestyle="--", zorder=2, gid="true-obstacle")
-        _markers(ax, world, palette)
-    segments = [[_center(a, cs), _center(b, cs)] for a, b in known_map.graph.edges]
+        draw_markers(ax, world, palette)
+    segments = [[cell_xy(a, cs), cell_xy(b, cs)] for a, b in known_map.graph.edges]
     edges = LineCollection(segments, colors="#3060a0", linewidths=0.6, alpha=0.6)
     ax.add_collection(edges).set(zorder=2.5, gid="graph-edges")
     ax.set_title(
-        f"known map: {len(_cells(known_map))} blocked, "
+        f"known map: {len(cell_set(known_map))} blocked, "
         f"{known_map.graph.number_of_nodes()} free vertices"
     )
     return ax

@@ -68,18 +68,18 @@ class Palette:
 FIG1 = Palette()
 
 
-def _ax(ax: Axes | None) -> Axes:
+def axes_or_new(ax: Axes | None) -> Axes:
     if ax is None:
         _, ax = plt.subplots(figsize=(6.4, 5.6))
     return ax
 
 
-def _center(cell: Iterable[int], cell_size: float) -> tuple[float, float]:
+def cell_xy(cell: Iterable[int], cell_size: float) -> tuple[float, float]:
     i, j = cell
     return (i + 0.5) * cell_size, (j + 0.5) * cell_size
 
 
-def _cells(cells) -> set[Cell]:
+def cell_set(cells) -> set[Cell]:
     """A set of cells from a KnownMap (``.blocked``), a set, or None."""
     if cells is None:
         return set()
@@ -87,7 +87,7 @@ def _cells(cells) -> set[Cell]:
     return {(int(i), int(j)) for i, j in cells}
 
 
-def _grid(ax: Axes, size: int, cell_size: float, palette: Palette) -> None:
+def draw_grid(ax: Axes, size: int, cell_size: float, palette: Palette) -> None:
     extent = size * cell_size
     edges = np.arange(size + 1) * cell_size
     ax.set_xlim(0, extent)
@@ -102,15 +102,15 @@ def _grid(ax: Axes, size: int, cell_size: float, palette: Palette) -> None:
     ax.set_ylabel("y (m)")
 
 
-def _obstacles(ax, world, known, palette) -> list[Patch]:
+def draw_obstacles(ax, world, known, palette) -> list[Patch]:
     """True obstacles; with ``known``, discovered ones black and the rest grey and hatched."""
     cs = world.cell_size
-    true = _cells(world.obstacles)
+    true = cell_set(world.obstacles)
     handles = []
     if known is None:
         groups = [(true, "obstacle", dict(facecolor=palette.obstacle), "obstacles")]
     else:
-        found = _cells(known)
+        found = cell_set(known)
         groups = [
             (found, "obstacle-discovered", dict(facecolor=palette.obstacle), "discovered"),
             (
@@ -129,14 +129,14 @@ def _obstacles(ax, world, known, palette) -> list[Patch]:
     return handles
 
 
-def _markers(ax, world, palette) -> list[Patch]:
+def draw_markers(ax, world, palette) -> list[Patch]:
     cs = world.cell_size
     r = 0.28 * cs
     items = [(world.start, palette.start, "start")]
     items += [(c, palette.waypoint, "waypoint") for c in world.waypoints]
     items += [(world.goal, palette.goal, "goal")]
     for cell, colour, gid in items:
-        ax.add_patch(Circle(_center(cell, cs), r, color=colour, zorder=3, gid=gid))
+        ax.add_patch(Circle(cell_xy(cell, cs), r, color=colour, zorder=3, gid=gid))
     return [
         Patch(color=palette.start, label="start"),
         Patch(color=palette.goal, label="goal"),
@@ -144,14 +144,14 @@ def _markers(ax, world, palette) -> list[Patch]:
     ]
 
 
-def _draw_world(ax, world, known, palette) -> list[Patch]:
-    _grid(ax, world.size, world.cell_size, palette)
-    return _obstacles(ax, world, known, palette) + _markers(ax, world, palette)
+def draw_world(ax, world, known, palette) -> list[Patch]:
+    draw_grid(ax, world.size, world.cell_size, palette)
+    return draw_obstacles(ax, world, known, palette) + draw_markers(ax, world, palette)
 
 
-def _number(ax, order: Sequence[Cell], cell_size: float) -> None:
+def number_tour(ax, order: Sequence[Cell], cell_size: float) -> None:
     """Visit numbers 1..len(order) on the markers (the goal, last, gets the last number)."""
     for k, cell in enumerate(order, start=1):
-        x, y = _center(cell, cell_size)
+        x, y = cell_xy(cell, cell_size)
         style = dict(ha="center", va="center", color="white", fontsize=8, fontweight="bold")
         ax.text(x, y, str(k), zorder=4, gid="order-label", **style)

@@ -33,7 +33,7 @@ with warnings.catch_warnings():  # meshcat's server module imports a deprecated 
     from meshcat.animation import Animation
 
 from mwnav.viz.mission_plots import event_positions
-from mwnav.viz.plots_base import FIG1, Palette
+from mwnav.viz.plots_base import FIG1, Palette, cell_xy
 from mwnav.viz.recorder import SceneRecorder
 
 __all__ = [
@@ -73,10 +73,6 @@ def _pose(x: float, y: float, yaw: float = 0.0, z: float = 0.0) -> np.ndarray:
     T = tf.rotation_matrix(yaw, [0, 0, 1])
     T[:3, 3] = [x, y, z]
     return T
-
-
-def _center(cell, cs: float) -> tuple[float, float]:
-    return (cell[0] + 0.5) * cs, (cell[1] + 0.5) * cs
 
 
 def _name(cell) -> str:
@@ -133,18 +129,18 @@ def _setup(vis: Visualizer, world, palette: Palette) -> Visualizer:
     root["grid"].set_object(g.LineSegments(lines, g.LineBasicMaterial(color=_hex(palette.grid))))
     tile = g.Box([0.86 * cs, 0.86 * cs, 0.02])
     root["start"].set_object(tile, _material(palette.start))
-    root["start"].set_transform(_pose(*_center(world.start, cs), z=0.01))
+    root["start"].set_transform(_pose(*cell_xy(world.start, cs), z=0.01))
     root["goal"].set_object(tile, _material(palette.goal))
-    root["goal"].set_transform(_pose(*_center(world.goal, cs), z=0.01))
+    root["goal"].set_transform(_pose(*cell_xy(world.goal, cs), z=0.01))
     for cell in world.waypoints:
         node = root[f"waypoints/{_name(cell)}"]
         node["tile"].set_object(tile, _material(palette.waypoint))
-        node.set_transform(_pose(*_center(cell, cs), z=0.01))
+        node.set_transform(_pose(*cell_xy(cell, cs), z=0.01))
     stops = [(c, palette.waypoint) for c in world.waypoints] + [(world.goal, palette.goal)]
     for cell, colour in stops:
         marker = root[f"markers/{_name(cell)}"]
         marker.set_object(g.Sphere(0.14 * cs), _material(colour))
-        marker.set_transform(_pose(*_center(cell, cs), z=0.35 * cs))
+        marker.set_transform(_pose(*cell_xy(cell, cs), z=0.35 * cs))
     # The viewer's orbit controls look at the world origin whatever /Cameras/default's transform
     # says, so the grid is moved to put its centre there instead. The camera's own frame is
     # y-up: [0, a, b] puts it a metres up and b metres south of the centre.
@@ -173,7 +169,7 @@ def _obstacle_boxes(root, world, known, palette) -> dict[str, dict]:
         for cell in sorted(cells):
             node = root[f"{group}/{_name(cell)}"]
             node.set_object(box, material)
-            node.set_transform(_pose(*_center(cell, cs), z=OBSTACLE_HEIGHT / 2))
+            node.set_transform(_pose(*cell_xy(cell, cs), z=OBSTACLE_HEIGHT / 2))
             nodes[group][cell] = node
     return nodes
 
@@ -226,19 +222,19 @@ def draw_world(
     root = _setup(vis, world, palette)
     _obstacle_boxes(root, world, known, palette)
     if order is not None and len(order):
-        pts = np.array([_center(c, world.cell_size) for c in [world.start, *order]])
+        pts = np.array([cell_xy(c, world.cell_size) for c in [world.start, *order]])
         strip = _ribbon(pts, 0.06 * world.cell_size, 0.03)
         if strip is not None:
             root["tour"].set_object(strip, _material(palette.path, basic=True))
     robot = _robot(root, robot_diameter, palette)
-    robot.set_transform(_pose(*_center(world.start, world.cell_size)))
+    robot.set_transform(_pose(*cell_xy(world.start, world.cell_size)))
 
 
 def _frames(result, max_frames: int) -> tuple[np.ndarray, ...]:
     tr = result.trajectory
     t = np.asarray(tr.t, dtype=float)
     if t.size == 0:
-        x, y = _center(result.world.start, result.world.cell_size)
+        x, y = cell_xy(result.world.start, result.world.cell_size)
         return np.zeros(1), np.array([x]), np.array([y]), np.zeros(1)
     n = int(min(max_frames, t.size))
     ts = np.linspace(t[0], t[-1], n) if n > 1 else t[:1]
@@ -356,7 +352,7 @@ def draw_mission(
     for cell, t in _first_times(result, "waypoint_unreachable").items():
         node = root[f"unreachable/{_name(cell)}"]
         _cross(node, 0.7 * cs, palette.unreachable, 0.05)
-        node.set_transform(_pose(*_center(cell, cs)))
+        node.set_transform(_pose(*cell_xy(cell, cs)))
         switch(f"unreachable/{_name(cell)}", t)
     hits = event_positions(result, "collision")[:100]  # a long scrape logs many contacts
     times = [e.t for e in result.events if getattr(e.kind, "value", e.kind) == "collision"]

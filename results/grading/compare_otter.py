@@ -94,7 +94,7 @@ def main() -> int:
         nbformat.write(student, folder / "otter_wrong.ipynb")
         autograder = next((folder / "dist" / "autograder").glob("*.zip"))
         (folder / "out").mkdir()
-        mwnav = [sys.executable, "-m", "mwnav.cli", "grade", "00_wrong.ipynb", "--json"]
+        mwnav = [sys.executable, "-m", "mwnav.cli.main", "grade", "00_wrong.ipynb", "--json"]
         run = [otter, "run", "-a", str(autograder), "-o", "out", "otter_wrong.ipynb"]
         # The alternative to mwnav's runner: the same notebook in a Jupyter kernel (nbclient).
         kernel = [sys.executable, "-c", NBCLIENT, "00_wrong.ipynb"]

@@ -22,8 +22,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from mwnav.reference.yaw import shift_turns_towards
+
 if TYPE_CHECKING:
-    from mwnav.paths import ReferencePath
+    from mwnav.reference.paths import ReferencePath
 
 __all__ = [
     "heading_change",
@@ -35,12 +37,6 @@ __all__ = [
 ]
 
 _TWO_PI = 2.0 * math.pi
-
-
-def _unwrapped_near(yaw: np.ndarray, yaw_robot: float) -> np.ndarray:
-    """``yaw`` shifted by the whole number of turns that puts its first value within pi of
-    the robot's yaw (the shift keeps the window continuous)."""
-    return yaw + _TWO_PI * round((yaw_robot - yaw[0]) / _TWO_PI)
 
 
 def nearest_index(
@@ -77,7 +73,7 @@ def nearest_index(
     A U-turn: the robot at (0.5, 1.4) is nearest to the return leg's last point (0.5, 1.5),
     but while its progress is at the start it matches the outbound leg's first point.
 
-    >>> from mwnav.paths import build_reference_path
+    >>> from mwnav.reference.paths import build_reference_path
     >>> p = build_reference_path([(0, 0), (1, 0), (1, 1), (0, 1)], adaptive=False)
     >>> int(p.tree.query((0.5, 1.4))[1]), len(p)
     (15, 16)
@@ -157,7 +153,7 @@ def reference_window(
     --------
     East to the turning cell (2, 0), then north. Far from the corner, the window stops there:
 
-    >>> from mwnav.paths import build_reference_path
+    >>> from mwnav.reference.paths import build_reference_path
     >>> p = build_reference_path([(0, 0), (1, 0), (2, 0), (2, 1)], adaptive=False)
     >>> w = reference_window(p, (0.5, 0.5, 0.0), 12, start_index=0)
     >>> w[-1].round(4).tolist(), p.turn_indices.tolist()
@@ -194,7 +190,7 @@ def reference_window(
     window = np.empty((horizon, 3))
     window[:, :2] = path.points[idx]
     yaw = path.yaw[idx]
-    window[:, 2] = _unwrapped_near(yaw, yaw_robot)
+    window[:, 2] = shift_turns_towards(yaw, yaw_robot)
     return window
 
 
@@ -234,7 +230,7 @@ def point_window(
 
     Examples
     --------
-    >>> from mwnav.paths import build_reference_path
+    >>> from mwnav.reference.paths import build_reference_path
     >>> p = build_reference_path([(0, 0), (1, 0), (1, 1)], adaptive=False)
     >>> point_window(p, (0.5, 0.5, 0.0), 3, start_index=0).round(2).tolist()
     [[0.7, 0.5, 0.0], [0.7, 0.5, 0.0], [0.7, 0.5, 0.0]]
@@ -255,7 +251,7 @@ def point_window(
     k = min(int(start_index), last)
     ahead = np.hypot(path.points[k:, 0] - x, path.points[k:, 1] - y) > advance_within
     k = k + int(np.argmax(ahead)) if ahead.any() else last
-    yaw = _unwrapped_near(path.yaw[k : k + 1], yaw_robot)
+    yaw = shift_turns_towards(path.yaw[k : k + 1], yaw_robot)
     return np.tile([path.points[k, 0], path.points[k, 1], yaw[0]], (horizon, 1))
 
 

@@ -14,8 +14,8 @@ import numpy as np
 
 from mwnav.events import Event, EventKind
 from mwnav.interfaces import Cell, Tick, TickLog
-from mwnav.metrics import Metrics
-from mwnav.world import GridWorld
+from mwnav.mission.metrics import Metrics
+from mwnav.world.grid import GridWorld
 
 __all__ = ["MissionResult", "Trajectory"]
 

@@ -4,7 +4,8 @@ A real base's bumper is the last line of defence; Nav2's collision monitor stops
 recovery backs it off. Here a pressed bumper stops the robot in the very tick it is reported. The
 touched obstacle is the nearest LiDAR return: the robot moves away from it, backwards or
 forwards as its heading allows, when the known map and the last scan say that way is free
-(:func:`mwnav.recovery.backoff_is_free`); touched at its side, it turns away in place (a round
+(:func:`mwnav.navigation.recovery.backoff_is_free`); touched at its side, it turns away in place (a
+round
 base turning on the spot sweeps no new area) and lets the controller drive on. After
 ``max_contacts`` contacts on the way to one target the navigator ends the mission with the
 reason, instead of grinding against the obstacle.
@@ -27,7 +28,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from mwnav.interfaces import Command
-from mwnav.recovery import backoff_is_free
+from mwnav.navigation.recovery import backoff_is_free
 
 __all__ = ["ContactConfig", "ContactGuard", "escape"]
 
@@ -102,7 +103,7 @@ def escape(
 
     Examples
     --------
-    >>> from mwnav.mapping import KnownMap
+    >>> from mwnav.mapping.known_map import KnownMap
     >>> pose = np.array([1.5, 0.5, 0.0])  # facing +x, the touched box just ahead
     >>> escape(KnownMap(4), pose, np.array([1.78]), np.array([0.5]), 0.27, ContactConfig())
     (Command(v=-0.15, w=0.0), 'back off, away from the contact')

@@ -9,7 +9,7 @@ the free cell before it on that way is where the robot goes to look.
 
 Examples
 --------
->>> from mwnav.mapping import KnownMap
+>>> from mwnav.mapping.known_map import KnownMap
 >>> m = KnownMap(3, protected=[(0, 0), (2, 0)])
 >>> _ = m.block([(1, 0), (1, 1), (1, 2)])  # a wall, seen from afar: not confirmed
 >>> check_reachability(m, (0, 0), (2, 0))

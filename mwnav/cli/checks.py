@@ -1,6 +1,6 @@
 """Checked command-line input for every ``mwnav`` command: one parser class, ``type=`` functions.
 
-The contract (:mod:`mwnav.cli`): exit 0 when the command succeeded, 1 when it finished without
+The contract (:mod:`mwnav.cli.main`): exit 0 when the command succeeded, 1 when it finished without
 success, 2 for bad input, with ONE line on stderr naming the flag, the value and what is allowed,
 and 3 for an internal error. This module gives the pieces a command needs for the exit-2 part:
 

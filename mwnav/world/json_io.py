@@ -216,7 +216,7 @@ def load_object(text: str) -> dict[str, Any]:
 
 
 # --- field values: cells and lists of them, read only as far as needed -------------------------
-def _is_int(value: Any) -> bool:
+def is_int(value: Any) -> bool:
     # bool is a subclass of int, but True is no grid index: reject it explicitly.
     return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
 
@@ -236,15 +236,15 @@ def _take(values: Iterable[Any], limit: int, name: str) -> list[Any]:
     return items
 
 
-def _as_cell(value: Any, name: str) -> tuple[int, int]:
+def read_cell(value: Any, name: str) -> tuple[int, int]:
     """Normalise ``value`` to an ``(i, j)`` tuple of Python ints or raise InvalidWorld naming it."""
     items = None if _not_a_list(value) else _take(value, 3, name)  # 3 read: a cell has 2
-    if items is None or len(items) != 2 or not all(_is_int(v) for v in items):
+    if items is None or len(items) != 2 or not all(is_int(v) for v in items):
         raise InvalidWorld(f"{name} {short(value)} is not a cell: give a pair of ints [i, j]")
     return (int(items[0]), int(items[1]))
 
 
-def _as_cells(values: Any, name: str, limit: int) -> list[tuple[int, int]]:
+def read_cells(values: Any, name: str, limit: int) -> list[tuple[int, int]]:
     if _not_a_list(values):
         raise InvalidWorld(f"{name} must be a list of cells [[i, j], ...], got {short(values)}")
     if isinstance(values, set | frozenset):
@@ -252,4 +252,4 @@ def _as_cells(values: Any, name: str, limit: int) -> list[tuple[int, int]]:
             values = sorted(values)  # a stable index for the messages
         except TypeError:
             values = list(values)
-    return [_as_cell(v, f"{name}[{k}]") for k, v in enumerate(_take(values, limit, name))]
+    return [read_cell(v, f"{name}[{k}]") for k, v in enumerate(_take(values, limit, name))]

@@ -1,7 +1,8 @@
 """The known map: what the robot believes about the grid, built from its LiDAR (Section IV-A).
 
 The robot starts believing every cell is free: a networkx 4-connected grid graph. Each LiDAR scan
-updates the occupancy evidence of the cells (log-odds, :mod:`mwnav.occupancy`): hit points raise
+updates the occupancy evidence of the cells (log-odds, :mod:`mwnav.mapping.occupancy`): hit points
+raise
 it, rays passing through lower it. A cell whose evidence reaches ``MapConfig.block_at`` is blocked
 and its vertex leaves the graph, so shortest paths (A*) avoid it; a blocked cell whose evidence
 falls back to ``clear_at`` (the robot saw through it) is freed and its vertex returns. The
@@ -20,12 +21,12 @@ import networkx as nx
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mwnav.grid_search import NoPath, free_adjacency, free_components, hop_distances
 from mwnav.interfaces import Cell, as_cell
-from mwnav.occupancy import MapConfig, OccupancyGrid
+from mwnav.mapping.grid_search import NoPath, free_adjacency, free_components, hop_distances
+from mwnav.mapping.occupancy import MapConfig, OccupancyGrid
 
 if TYPE_CHECKING:
-    from mwnav.authors import ScanVoteRule
+    from mwnav.mapping.scan_votes import ScanVoteRule
 
 __all__ = ["KnownMap", "MapConfig", "MapUpdate", "NoPath"]
 
@@ -51,7 +52,8 @@ class KnownMap:
     protected : iterable of cells
         Cells never blocked (start, goal and waypoints: the task says they are free).
     scan_votes, guarded : ScanVoteRule, iterable of cells, optional
-        The authors' rule (:class:`mwnav.authors.ScanVoteRule`); it keeps ``guarded`` free.
+        The authors' rule (:class:`mwnav.mapping.scan_votes.ScanVoteRule`); it keeps ``guarded``
+        free.
 
     Attributes
     ----------
@@ -303,7 +305,8 @@ class KnownMap:
         >>> m.shortest_path((2, 2), (0, 0))
         Traceback (most recent call last):
         ...
-        mwnav.grid_search.NoPath: no path from cell (2, 2) to cell (0, 0): the target (0, 0) is ...
+        mwnav.mapping.grid_search.NoPath: no path from cell (2, 2) to cell (0, 0): the target (0,
+        0) is ...
         """
         source, target = as_cell(source), as_cell(target)
         self._check_ends(source, target)
@@ -337,7 +340,7 @@ class KnownMap:
         """A cost function for ``order_waypoints(cost=...)``: shortest-path metres on the known map.
 
         The returned callable follows the map as it changes. Distances come from one
-        breadth-first search per source cell (in compiled code, :mod:`mwnav.grid_search`),
+        breadth-first search per source cell (in compiled code, :mod:`mwnav.mapping.grid_search`),
         memoised until :attr:`version` changes, so calling it for every pair of waypoints costs
         one search per waypoint, not one per call. It returns ``inf`` for cells with no path
         (blocked, walled in or off the grid).

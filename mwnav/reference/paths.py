@@ -5,7 +5,8 @@ centre and ``resolution`` points between consecutive centres (the paper's defini
 adaptive resolution (Fig. 3), more points on the segments next to a turn and fewer on straight
 runs. Every point gets the yaw of its direction of travel, made continuous along the path.
 
-Each control tick, the functions of :mod:`mwnav.windows` (re-exported here) turn the path into
+Each control tick, the functions of :mod:`mwnav.reference.windows` (re-exported here) turn the path
+into
 what the MPC tracks: :func:`nearest_index` finds where the robot is along the path,
 :func:`reference_window` cuts out the next ``horizon`` points (path tracking) and
 :func:`point_window` holds only the next point (point tracking, Section IV-D5).
@@ -21,27 +22,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from mwnav.interfaces import Cell
-from mwnav.windows import (
-    _unwrapped_near,
-    heading_change,
-    nearest_index,
-    point_window,
-    project_onto_path,
-    reference_window,
-    resample_window,
-)
+from mwnav.reference.yaw import shift_turns_towards
 
-__all__ = [
-    "PathConfig",
-    "ReferencePath",
-    "build_reference_path",
-    "heading_change",
-    "nearest_index",
-    "point_window",
-    "project_onto_path",
-    "reference_window",
-    "resample_window",
-]
+__all__ = ["PathConfig", "ReferencePath", "build_reference_path"]
 
 
 @dataclass(frozen=True)
@@ -243,7 +226,7 @@ def build_reference_path(
     seg_yaw = np.arctan2(steps[:, 1], steps[:, 0]).astype(float)
     yaw = np.unwrap(np.append(seg_yaw[seg], seg_yaw[-1]))  # the last point keeps its segment's
     if start_yaw is not None:
-        yaw = _unwrapped_near(yaw, float(start_yaw))
+        yaw = shift_turns_towards(yaw, float(start_yaw))
 
     cell_indices = np.append(starts, total).astype(np.intp)
     arc = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))))

@@ -19,11 +19,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from mwnav.adaptive import Features
 from mwnav.estimation import EstimatorConfig
 from mwnav.events import Event, EventKind
 from mwnav.interfaces import Cell, Tick
-from mwnav.metrics import (
+from mwnav.mission.metrics import (
     Metrics,
     cross_track_error,
     jerk_paper,
@@ -31,13 +30,14 @@ from mwnav.metrics import (
     nearest_point_distance,
     rms,
 )
-from mwnav.mission_result import MissionResult, Trajectory
+from mwnav.mission.result import MissionResult, Trajectory
+from mwnav.mission.time_limit import default_max_time
 from mwnav.mpc import MPCConfig
-from mwnav.navigator import Navigator, NavigatorConfig, navigation_mpc
+from mwnav.navigation.adaptive import Features
+from mwnav.navigation.navigator import Navigator, NavigatorConfig, navigation_mpc
 from mwnav.robot import DiffDrive
 from mwnav.sim import SimConfig, Simulator
-from mwnav.time_limit import default_max_time
-from mwnav.world import GridWorld, check_fits, check_seed
+from mwnav.world.grid import GridWorld, check_fits, check_seed
 
 __all__ = [
     "MissionConfig",
@@ -65,7 +65,8 @@ class MissionConfig:
     robot : DiffDrive
         The robot, shared by the simulator and the controller's model.
     mpc : MPCConfig or None
-        The controller's settings; None: :func:`~mwnav.navigator.navigation_mpc`. An ``mpc``
+        The controller's settings; None: :func:`~mwnav.navigation.navigator.navigation_mpc`. An
+        ``mpc``
         given to :func:`simulate` takes precedence.
     """
 
@@ -93,7 +94,8 @@ class MissionConfig:
         (:meth:`NavigatorConfig.paper`: map, raw sensors, consecutive path points) with every
         setting of ``participant_controller.py`` (thisisjaskaran/multi-waypoint-indoor-navigation)
         that has a physical meaning (:meth:`NavigatorConfig.authors`), and its controller
-        (:func:`mwnav.authors.authors_mpc`). Use it with ``method="greedy"``. ``overrides``
+        (:func:`mwnav.navigation.authors.authors_mpc`). Use it with ``method="greedy"``.
+        ``overrides``
         replace any field.
 
         Examples
@@ -102,7 +104,7 @@ class MissionConfig:
         >>> paper.navigator.estimation, paper.mpc.dt, paper.navigator.adaptive_horizon
         ('raw', 0.15, True)
         """
-        from mwnav.authors import authors_mpc
+        from mwnav.navigation.authors import authors_mpc
 
         robot = overrides.get("robot") or DiffDrive()
         navigator = NavigatorConfig.authors(robot=robot)
@@ -143,10 +145,12 @@ def simulate(
     features : Features, optional
         Table I's switches (all on by default).
     method, gamma : str or callable, float
-        Next-waypoint method (or your own strategy, see :class:`~mwnav.navigator.Navigator`) and
+        Next-waypoint method (or your own strategy, see
+        :class:`~mwnav.navigation.navigator.Navigator`) and
         the probabilistic method's gamma.
     mpc : MPCConfig, optional
-        Controller settings; default ``config.mpc``, else :func:`~mwnav.navigator.navigation_mpc`
+        Controller settings; default ``config.mpc``, else
+        :func:`~mwnav.navigation.navigator.navigation_mpc`
         (real-time iteration). The paper solved every tick to convergence:
         ``MPCConfig(solver="ipopt")``.
     seed : int
@@ -159,7 +163,8 @@ def simulate(
     progress : callable, optional
         Called as ``progress(t, reached, total)`` after every tick (the CLI's progress bar).
     controller : object, optional
-        Replaces the MPC (see :class:`~mwnav.navigator.Navigator`); ``mpc`` then only sets the
+        Replaces the MPC (see :class:`~mwnav.navigation.navigator.Navigator`); ``mpc`` then only
+        sets the
         control period when ``config.control_period`` is None.
 
     Returns
@@ -233,7 +238,7 @@ def simulate(
 
 
 def _with_paper_metrics(result: MissionResult, ticks, cte_points, dt: float) -> MissionResult:
-    """Add the metrics as the paper most likely computed them (see :mod:`mwnav.metrics`)."""
+    """Add the metrics as the paper most likely computed them (see :mod:`mwnav.mission.metrics`)."""
     commands = np.array([tuple(t.command) for t in ticks], dtype=float).reshape(-1, 2)
     metrics = replace(
         result.metrics,

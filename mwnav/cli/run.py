@@ -1,7 +1,7 @@
 """``mwnav run``: one mission in an unknown world, its metrics as a table, and its pictures.
 
 Every flag is checked before the mission starts (exit code 2, one line naming the flag): numbers
-by their ``type=`` (:mod:`mwnav.cli_checks`), the world and flag combinations right after parsing,
+by their ``type=`` (:mod:`mwnav.cli.checks`), the world and flag combinations right after parsing,
 and the output paths (folders created, written to once) before the simulator is built.
 
 Examples
@@ -19,7 +19,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from mwnav.cli_checks import (
+from mwnav.cli.checks import (
     EXIT_CODES,
     FIGURE_SUFFIXES,
     Parser,
@@ -49,7 +49,7 @@ MAX_TIME = 3600.0  # simulated seconds: ~24 000 ticks of records; a paper missio
 OUTPUTS = ("--png", "--json", "--html")
 
 
-def _obstacles(text: str) -> int | tuple[int, int]:
+def parse_obstacles(text: str) -> int | tuple[int, int]:
     """``--obstacles``: ``N`` or an inclusive range ``LO-HI``, non-negative integers."""
     parts = text.split("-") if "-" in text.strip("-") else [text]
     try:
@@ -88,7 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     world.add_argument(
         "--obstacles",
-        type=_obstacles,
+        type=parse_obstacles,
         help="obstacle count N or range LO-HI (default 25-35 per 100 cells)",
     )
     p.add_argument("--no-adaptive-resolution", action="store_true")
@@ -180,9 +180,9 @@ def _setup(args: argparse.Namespace) -> tuple[GridWorld, dict]:
     # Imported here so that bad input answers before CasADi and pymunk load.
     from dataclasses import replace
 
-    from mwnav.adaptive import Features
     from mwnav.mission import MissionConfig
     from mwnav.mpc import MPCConfig
+    from mwnav.navigation.adaptive import Features
     from mwnav.robot import DiffDrive
     from mwnav.world import check_fits
 
@@ -253,6 +253,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # through mwnav's dispatcher, which keeps the exit-code contract
-    from mwnav.cli import main as mwnav_main
+    from mwnav.cli.main import main as mwnav_main
 
     raise SystemExit(mwnav_main(["run", *sys.argv[1:]]))

@@ -42,7 +42,8 @@ __all__ = ["MapConfig", "OccupancyGrid", "hit_weights"]
 class MapConfig:
     """Settings of the known map: how LiDAR evidence becomes blocked and free cells.
 
-    The evidence is occupancy in log-odds per cell (see :mod:`mwnav.occupancy`): hits raise it,
+    The evidence is occupancy in log-odds per cell (see :mod:`mwnav.mapping.occupancy`): hits raise
+    it,
     rays passing through lower it, both clamped so that the map can change its mind. A cell is
     blocked once its log-odds reach ``block_at`` and freed again when they fall to ``clear_at``.
 

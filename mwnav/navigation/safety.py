@@ -4,9 +4,11 @@ Each tick, before mapping and control, :meth:`FaultGuard.check` decides whether 
 command is overridden:
 
 1. a pressed bumper stops the robot at once and moves it away from the contact
-   (:func:`mwnav.contact.escape`); after ``max_contacts`` on the way to one target the mission
+   (:func:`mwnav.navigation.contact.escape`); after ``max_contacts`` on the way to one target the
+   mission
    ends with the reason;
-2. a blind LiDAR or a lost pose (:class:`mwnav.localization.LocalizationMonitor`) makes the robot
+2. a blind LiDAR or a lost pose (:class:`mwnav.navigation.localization.LocalizationMonitor`) makes
+the robot
    stand still; once either lasts ``lost_wait`` s the mission ends with the reason;
 3. a degraded pose only slows it (:meth:`FaultGuard.limit_speed`).
 
@@ -20,10 +22,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mwnav.contact import ContactGuard, escape
 from mwnav.events import EventKind
 from mwnav.interfaces import Command, Observation
-from mwnav.localization import LocalizationMonitor, filter_tick, start_filter
+from mwnav.navigation.contact import ContactGuard, escape
+from mwnav.navigation.localization import LocalizationMonitor, filter_tick, start_filter
 
 __all__ = ["FaultGuard", "Verdict"]
 
@@ -68,11 +70,13 @@ class FaultGuard:
         self._log, self._reset = log, reset
 
     def start_filter(self, config, pose, gps, yaw):
-        """The pose filter at the first observation (:func:`mwnav.localization.start_filter`)."""
+        """The pose filter at the first observation
+        (:func:`mwnav.navigation.localization.start_filter`)."""
         return start_filter(config, pose, gps, yaw, self.integrity)
 
     def filter_tick(self, estimator, gps, yaw, odometry, dt: float) -> None:
-        """One filter tick with the GPS bias check (:func:`mwnav.localization.filter_tick`)."""
+        """One filter tick with the GPS bias check
+        (:func:`mwnav.navigation.localization.filter_tick`)."""
         filter_tick(estimator, self.integrity, gps, yaw, odometry, dt, log=self._log)
 
     def check(

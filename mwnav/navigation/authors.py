@@ -2,7 +2,7 @@
 
 Everything here copies ``participant_controller.py`` (and ``param.py``) of the authors'
 repository, thisisjaskaran/multi-waypoint-indoor-navigation, where a setting has a physical
-meaning, converted to SI (:func:`mwnav.adaptive.paper_weights` explains the conversion):
+meaning, converted to SI (:func:`mwnav.navigation.adaptive.paper_weights` explains the conversion):
 
 - :class:`ScanVoteRule`: more than 65 LiDAR points in one scan block a cell for good, and the
   waypoint cells within 0.85 m of the robot are protected (their ``votes`` block);
@@ -11,7 +11,7 @@ meaning, converted to SI (:func:`mwnav.adaptive.paper_weights` explains the conv
 - :func:`authors_mpc`: their MPC: horizon 20, ``step_horizon = 0.15`` s, IPOPT to convergence,
   per-stage weights for their adaptive horizon.
 
-:meth:`mwnav.navigator_config.NavigatorConfig.authors` gathers the navigator's side and
+:meth:`mwnav.navigation.config.NavigatorConfig.authors` gathers the navigator's side and
 :meth:`mwnav.mission.MissionConfig.paper` the whole profile.
 """
 
@@ -23,7 +23,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from mwnav.adaptive import Features, paper_weights
+from mwnav.mapping.scan_votes import ScanVoteRule
+from mwnav.navigation.adaptive import Features, paper_weights
 
 if TYPE_CHECKING:
     from mwnav.mpc import MPCConfig
@@ -56,53 +57,6 @@ def _five(value: object, name: str) -> Weights:
     if len(out) != 5 or not all(math.isfinite(v) and v >= 0 for v in out):
         raise ValueError(f"SwitchTiedWeights.{name} must be 5 numbers >= 0, got {value!r}")
     return out  # type: ignore[return-value]
-
-
-@dataclass(frozen=True)
-class ScanVoteRule:
-    """The authors' map rule: a cell with more than ``block_over`` hits in one scan is blocked.
-
-    ``participant_controller.py`` of thisisjaskaran/multi-waypoint-indoor-navigation counts the
-    LiDAR points per cell in each scan (``votes``), blocks the cells with more than 65 for good
-    (``or_gate``), and zeroes the votes of the waypoint cells whose centre lies within 0.85 m of
-    the robot: waypoint cells are protected only near the robot. The counts are this scan's hit
-    points after :class:`MapConfig`'s filters (range, push, corner margin).
-
-    Examples
-    --------
-    >>> ScanVoteRule().block_over, ScanVoteRule().protect_radius
-    (65, 0.85)
-    >>> ScanVoteRule(block_over=-1)
-    Traceback (most recent call last):
-    ...
-    ValueError: ScanVoteRule.block_over must be an int >= 0, got -1
-    """
-
-    block_over: int = 65
-    protect_radius: float = 0.85
-
-    def __post_init__(self) -> None:
-        n = self.block_over
-        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-            raise ValueError(f"ScanVoteRule.block_over must be an int >= 0, got {n!r}")
-        r = self.protect_radius
-        if isinstance(r, bool) or not isinstance(r, int | float) or not 0 <= r < math.inf:
-            raise ValueError(f"ScanVoteRule.protect_radius must be >= 0 metres, got {r!r}")
-
-    def blocks(self, votes: np.ndarray) -> np.ndarray:
-        """The cells one scan's ``votes`` (hit points per cell) block: more than ``block_over``."""
-        return votes > self.block_over
-
-    def near(self, cells, origin_xy, cell_size: float, shape: tuple[int, int]) -> np.ndarray:
-        """A mask of the ``cells`` whose centre lies within ``protect_radius`` of ``origin_xy``."""
-        mask = np.zeros(shape, dtype=bool)
-        ox, oy = (float(v) for v in np.asarray(origin_xy, dtype=float).reshape(2))
-        for i, j in cells:
-            if math.hypot((i + 0.5) * cell_size - ox, (j + 0.5) * cell_size - oy) < (
-                self.protect_radius
-            ):
-                mask[i, j] = True
-        return mask
 
 
 @dataclass(frozen=True)
@@ -155,7 +109,7 @@ class SwitchTiedWeights:
 
     Examples
     --------
-    >>> from mwnav.adaptive import Features
+    >>> from mwnav.navigation.adaptive import Features
     >>> from mwnav.mpc import MPCConfig
     >>> tied = SwitchTiedWeights.paper()
     >>> mpc = tied.mpc_for(Features(turn_correction=False), MPCConfig())
@@ -262,7 +216,7 @@ def authors_mpc(*, robot: DiffDrive | None = None, solver: str = "ipopt") -> MPC
 
 
 def tied_mpc(config: Any, features: Features, mpc: MPCConfig) -> MPCConfig:
-    """``mpc`` with what a :class:`~mwnav.navigator_config.NavigatorConfig` implies for it.
+    """``mpc`` with what a :class:`~mwnav.navigation.config.NavigatorConfig` implies for it.
 
     Its ``switch_tied`` weights and bounds for ``features``, and stage weights when its
     ``adaptive_horizon`` is on; unchanged otherwise (mwnav's default).
@@ -308,7 +262,7 @@ def authors_references(
 
     Examples
     --------
-    >>> from mwnav.navigator_config import NavigatorConfig
+    >>> from mwnav.navigation.config import NavigatorConfig
     >>> moving = np.array([True, True, True, False, False, False, False])
     >>> config = NavigatorConfig(speed_reference="top", end_speed=-0.15, adaptive_horizon=True,
     ...                          horizon_margin=2)

@@ -6,7 +6,7 @@ CasADi or pymunk, and keeps the contract every command shares:
 
 - exit 0: the command (or mission) succeeded; 1: it finished without success;
 - exit 2: bad input or usage, one line on stderr naming the flag or field, the value and what is
-  allowed (:mod:`mwnav.cli_checks`: argparse ``type=`` checks, :class:`~mwnav.cli_checks.
+  allowed (:mod:`mwnav.cli.checks`: argparse ``type=`` checks, :class:`~mwnav.cli.checks.
   UsageError` for what only a combination of flags makes bad);
 - exit 3: an unexpected internal error, one line; ``--debug`` (``mwnav --debug run ...`` or after
   the sub-command) prints the traceback as well.
@@ -22,10 +22,10 @@ import sys
 import traceback
 from collections.abc import Iterator
 
-from mwnav.cli_checks import EXIT_CODES, Parser, UsageError, fail
+from mwnav.cli.checks import EXIT_CODES, Parser, UsageError, fail
 
 COMMANDS: dict[str, tuple[str, str]] = {
-    "run": ("mwnav.run_cli", "one mission in an unknown world: metrics, --png, --html, --json"),
+    "run": ("mwnav.cli.run", "one mission in an unknown world: metrics, --png, --html, --json"),
     "bench ordering": ("mwnav.benchmarks.ordering", "waypoint ordering: time, memory, cost gap"),
     "bench mpc": ("mwnav.benchmarks.mpc", "MPC transcriptions and solvers: ms per solve"),
     "bench mission": ("mwnav.benchmarks.mission", "closed loop: real-time factor, time per tick"),
@@ -62,7 +62,7 @@ def _split_debug(argv: list[str]) -> tuple[list[str], bool]:
 def _one_line_argparse_errors() -> Iterator[None]:
     """Every ArgumentParser's errors one line while a command runs, restored afterwards.
 
-    Commands should build :class:`mwnav.cli_checks.Parser`; this keeps the contract for one that
+    Commands should build :class:`mwnav.cli.checks.Parser`; this keeps the contract for one that
     builds a plain ``argparse.ArgumentParser`` (or a helper library's) all the same.
     """
     saved = argparse.ArgumentParser.error

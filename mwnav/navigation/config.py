@@ -16,13 +16,13 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
-from mwnav.adaptive import WeightSchedule, YawHoldSchedule
-from mwnav.authors import ScanVoteRule, StoppedReach, SwitchTiedWeights
-from mwnav.contact import ContactConfig
 from mwnav.estimation import EstimatorConfig
-from mwnav.localization import LocalizationConfig
-from mwnav.mapping import MapConfig
-from mwnav.paths import PathConfig
+from mwnav.mapping.known_map import MapConfig
+from mwnav.navigation.adaptive import WeightSchedule, YawHoldSchedule
+from mwnav.navigation.authors import ScanVoteRule, StoppedReach, SwitchTiedWeights
+from mwnav.navigation.contact import ContactConfig
+from mwnav.navigation.localization import LocalizationConfig
+from mwnav.reference.paths import PathConfig
 
 if TYPE_CHECKING:
     from mwnav.robot import DiffDrive
@@ -53,7 +53,7 @@ class NavigatorConfig:
         Reference-path and known-map settings.
     schedule : WeightSchedule or YawHoldSchedule
         The adaptive weight schedule (used when ``Features.adaptive_weights`` is on);
-        :class:`~mwnav.adaptive.YawHoldSchedule` is the authors' scheme.
+        :class:`~mwnav.navigation.adaptive.YawHoldSchedule` is the authors' scheme.
     estimation : {"ekf", "raw"}
         "ekf": an extended Kalman filter over odometry, GPS and IMU (:mod:`mwnav.estimation`).
         "raw": the paper's use of the sensors, the GPS position and IMU yaw as they come
@@ -82,13 +82,15 @@ class NavigatorConfig:
         Seconds the robot may turn in place, at a look-out cell, to face the suspect cell.
     resample_window : bool
         Space the MPC's reference points at ``cruise_speed * dt`` along the path instead of
-        using consecutive path points (:func:`mwnav.paths.resample_window`): the references then
+        using consecutive path points (:func:`mwnav.reference.paths.resample_window`): the
+        references then
         ask for the speed the robot can drive, which halves the cross-track error at corners.
         The paper's preset turns it off, so that adaptive resolution has the paper's effect.
     tracking : {"path", "point"}
         Path tracking (default): the MPC tracks the next ``horizon`` references. Point tracking
         (Section IV-D5, the alternative the paper argues against): only the next path point,
-        held over the horizon (:func:`mwnav.paths.point_window`) with a zero reference speed
+        held over the horizon (:func:`mwnav.reference.paths.point_window`) with a zero reference
+        speed
         (a state to stop in), so the robot slows at every point.
     point_radius : float
         Point tracking: a path point closer than this to the robot (m) is taken as passed.
@@ -106,7 +108,7 @@ class NavigatorConfig:
         thisisjaskaran/multi-waypoint-indoor-navigation has it (``error < 0.16``).
     reach_stopped : StoppedReach or None
         With ``reach_rule="norm"``: a robot stopped for a few ticks reaches with the wider
-        tolerances of :class:`~mwnav.authors.StoppedReach` (the authors' stuck branch).
+        tolerances of :class:`~mwnav.navigation.authors.StoppedReach` (the authors' stuck branch).
     adaptive_horizon : bool
         Zero the MPC's stage weights beyond the window's distinct references plus
         ``horizon_margin`` (the authors' ``ADAPTIVE_HORIZON``: weight 1 for the first
@@ -115,7 +117,7 @@ class NavigatorConfig:
         The stages weighted past the last distinct reference (the authors' + 3).
     switch_tied : SwitchTiedWeights or None
         Fixed weights and speed bounds that follow Table I's switches (the authors' code,
-        :class:`~mwnav.adaptive.SwitchTiedWeights`); None: the MPC's own.
+        :class:`~mwnav.navigation.adaptive.SwitchTiedWeights`); None: the MPC's own.
     speed_reference : {"cruise", "top"}
         "cruise": ``cruise_speed`` along the path, scaled down while the robot faces away.
         "top": the robot's top speed on every stage whose reference lies before the window's
@@ -127,7 +129,8 @@ class NavigatorConfig:
         The nearest path point by position, or by (x, y, yaw) as the authors' KD-tree query
         ``spatial.KDTree(data_new).query((x_cur, y_cur, theta_cur))`` (yaw difference wrapped).
     scan_votes : ScanVoteRule or None
-        The authors' map rule on top of ``map`` (:class:`~mwnav.mapping.ScanVoteRule`: more than
+        The authors' map rule on top of ``map`` (:class:`~mwnav.mapping.scan_votes.ScanVoteRule`:
+        more than
         65 hits in one scan block a cell; waypoint cells are protected only near the robot).
     """
 
@@ -165,9 +168,9 @@ class NavigatorConfig:
     # --- sensor faults: localisation integrity and contact safety -----------------------------
     # localization : LocalizationConfig, the ok / degraded / lost thresholds, the reach rule's
     #     certainty, the GPS bias check at the known start, the blind-LiDAR check
-    #     (:mod:`mwnav.localization`); None turns all of it off (the paper's preset).
+    #     (:mod:`mwnav.navigation.localization`); None turns all of it off (the paper's preset).
     # contact : ContactConfig, stop and back off on a bumper contact, at most max_contacts per
-    #     target (:mod:`mwnav.contact`); None ignores the bumper.
+    #     target (:mod:`mwnav.navigation.contact`); None ignores the bumper.
     localization: LocalizationConfig | None = field(default_factory=LocalizationConfig)
     contact: ContactConfig | None = field(default_factory=ContactConfig)
 
@@ -276,7 +279,7 @@ class NavigatorConfig:
         >>> c.adaptive_horizon, c.reach_rule, c.nearest_by, c.scan_votes.block_over
         (True, 'norm', 'xyyaw', 65)
         """
-        from mwnav.authors import AUTHORS_END_SPEED
+        from mwnav.navigation.authors import AUTHORS_END_SPEED
         from mwnav.robot import DiffDrive
 
         robot = robot or DiffDrive()

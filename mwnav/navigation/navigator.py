@@ -7,13 +7,14 @@ readings; it never touches the simulator or the world's obstacles. Each tick:
 1. mapping: the LiDAR scan from that pose -> occupancy evidence -> cells blocked or freed;
 2. if the map changed or a waypoint was reached: choose the next waypoint and plan a path to it;
    a target that looks walled in is given up only once the walls are confirmed, else the robot
-   goes to look at the suspect cell first (:mod:`mwnav.reachability`);
+   goes to look at the suspect cell first (:mod:`mwnav.mapping.reachability`);
 3. the reference window (nearest path point, corrective-turn filter, yaw unwrapped near the robot);
 4. the weights (fixed, or the adaptive schedule);
 5. the MPC solve; a failed or raising solve falls back to the previous plan, then stops.
 
 Around step 5 sit the safeguards: stuck detection with a recovery that backs off only into free
-space (:mod:`mwnav.recovery`), and bounded numbers of recoveries and failed solves, after which
+space (:mod:`mwnav.navigation.recovery`), and bounded numbers of recoveries and failed solves,
+after which
 the mission ends with an event that says why. :meth:`Navigator.step` returns a ``Tick``.
 """
 
@@ -25,27 +26,27 @@ from collections.abc import Callable
 
 import numpy as np
 
-from mwnav.adaptive import AdaptiveWeights, Features
-from mwnav.authors import authors_references, known_map_options, tied_mpc
 from mwnav.estimation import PoseEstimator
 from mwnav.events import Event, EventKind
 from mwnav.interfaces import Cell, Command, Observation, StageClock, Tick, finite_reading
-from mwnav.mapping import KnownMap
+from mwnav.mapping.known_map import KnownMap
 from mwnav.mpc import MPC, MPCConfig
-from mwnav.navigator_config import NavigatorConfig
-from mwnav.navigator_safety import FaultGuard
-from mwnav.navigator_targets import TargetPlanner
-from mwnav.paths import (
+from mwnav.navigation.adaptive import AdaptiveWeights, Features
+from mwnav.navigation.authors import authors_references, known_map_options, tied_mpc
+from mwnav.navigation.config import NavigatorConfig
+from mwnav.navigation.recovery import backoff_is_free
+from mwnav.navigation.safety import FaultGuard
+from mwnav.navigation.targets import TargetPlanner
+from mwnav.reference.windows import (
     nearest_index,
     point_window,
     project_onto_path,
     reference_window,
     resample_window,
 )
-from mwnav.recovery import backoff_is_free
+from mwnav.reference.yaw import wrap_to_pi
 from mwnav.robot import DiffDrive
-from mwnav.world import Task
-from mwnav.yaw import wrap_to_pi
+from mwnav.world.grid import Task
 
 __all__ = ["Navigator", "NavigatorConfig", "navigation_mpc"]
 
@@ -143,7 +144,7 @@ class Navigator:
 
     @property
     def path(self):
-        """The :class:`~mwnav.paths.ReferencePath` being tracked, or None."""
+        """The :class:`~mwnav.reference.paths.ReferencePath` being tracked, or None."""
         return self.planner.path
 
     @property
@@ -256,7 +257,7 @@ class Navigator:
         return command
 
     def _guard(self, observation: Observation, pose: np.ndarray, pose_std: tuple) -> Command | None:
-        """The fault guard's command (stop, move away; :mod:`mwnav.navigator_safety`) or None."""
+        """The fault guard's command (stop, move away; :mod:`mwnav.navigation.safety`) or None."""
         verdict = self.safety.check(self._t, observation, pose, pose_std[0], target=self.target,
                                     planner=self.planner, known_map=self.known_map)  # fmt: skip
         if verdict.reset is not None:  # a contact's way out or a wait is no lack of progress

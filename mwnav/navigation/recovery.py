@@ -9,7 +9,7 @@ sweeps no new area, so it cannot start a contact.
 
 Examples
 --------
->>> from mwnav.mapping import KnownMap
+>>> from mwnav.mapping.known_map import KnownMap
 >>> m = KnownMap(4)
 >>> _ = m.block([(0, 1)])
 >>> pose = np.array([0.5, 2.5, -np.pi / 2])  # in cell (0, 2), facing down, (0, 1) ahead

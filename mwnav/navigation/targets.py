@@ -3,7 +3,7 @@
 :class:`TargetPlanner` keeps the mission's bookkeeping (waypoints remaining, reached, given up),
 chooses the next waypoint with :class:`~mwnav.ordering.OrderingPlanner`, plans the A* path on the
 known map and turns it into a reference path. A waypoint (or the goal) that the known map walls
-in is given up only when :func:`~mwnav.reachability.check_reachability` says the walls are
+in is given up only when :func:`~mwnav.mapping.reachability.check_reachability` says the walls are
 confirmed; otherwise the robot drives to a look-out cell beside the suspect cell and turns to
 face it, and the next scans confirm the blockage or free the cell. A suspect that stays
 unconfirmed after ``NavigatorConfig.max_inspections`` looks is taken as confirmed, so every
@@ -19,13 +19,13 @@ import numpy as np
 
 from mwnav.events import EventKind
 from mwnav.interfaces import Cell
-from mwnav.mapping import KnownMap, MapUpdate
-from mwnav.navigator_config import NavigatorConfig
+from mwnav.mapping.known_map import KnownMap, MapUpdate
+from mwnav.mapping.reachability import Reachability, check_reachability
+from mwnav.navigation.config import NavigatorConfig
 from mwnav.ordering import OrderingPlanner
-from mwnav.paths import ReferencePath, build_reference_path
-from mwnav.reachability import Reachability, check_reachability
-from mwnav.world import Task
-from mwnav.yaw import wrap_to_pi
+from mwnav.reference.paths import ReferencePath, build_reference_path
+from mwnav.reference.yaw import wrap_to_pi
+from mwnav.world.grid import Task
 
 __all__ = ["TargetPlanner"]
 

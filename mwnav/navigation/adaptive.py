@@ -26,8 +26,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mwnav.paths import heading_change
-from mwnav.yaw import wrap_to_pi
+from mwnav.reference.windows import heading_change
+from mwnav.reference.yaw import wrap_to_pi
 
 if TYPE_CHECKING:
     from mwnav.robot import DiffDrive
@@ -167,7 +167,7 @@ def paper_weights(name: str, *, robot: DiffDrive | None = None) -> Weights:
 
     Examples
     --------
-    >>> [round(w, 3) for w in mwnav.adaptive.paper_weights("fixed")]
+    >>> [round(w, 3) for w in mwnav.navigation.adaptive.paper_weights("fixed")]
     [10.0, 10.0, 12.198, 2.517, 0.978]
     """
     from mwnav.robot import DiffDrive
@@ -193,7 +193,7 @@ class YawHoldSchedule:
 
     Examples
     --------
-    >>> s = mwnav.adaptive.YawHoldSchedule.paper()
+    >>> s = mwnav.navigation.adaptive.YawHoldSchedule.paper()
     >>> s.hold_ticks, s.tolerance, round(s.settled[3], 5)
     (90, 0.06, 0.00013)
     """

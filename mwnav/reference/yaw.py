@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["fix_yaw", "unwrap_towards", "wrap_to_pi"]
+__all__ = ["fix_yaw", "shift_turns_towards", "unwrap_towards", "wrap_to_pi"]
 
 _TWO_PI = 2.0 * math.pi
 
@@ -154,3 +154,18 @@ def unwrap_towards(yaw_ref: ArrayLike, yaw_cur: ArrayLike) -> float | np.ndarray
     cur = np.asarray(yaw_cur, dtype=float)
     out = ref + _TWO_PI * np.round((cur - ref) / _TWO_PI)
     return float(out) if out.ndim == 0 else out
+
+
+def shift_turns_towards(yaw: np.ndarray, yaw_robot: float) -> np.ndarray:
+    """``yaw`` shifted as a whole by the number of turns that puts its first value within pi of
+    ``yaw_robot``.
+
+    Unlike :func:`unwrap_towards`, which moves each angle on its own, one shift for all keeps a
+    continuous window continuous.
+
+    Examples
+    --------
+    >>> shift_turns_towards(np.array([0.1, 0.5, 7.0]), 2 * np.pi)
+    array([ 6.38318531,  6.78318531, 13.28318531])
+    """
+    return yaw + 2.0 * math.pi * round((yaw_robot - yaw[0]) / (2.0 * math.pi))

@@ -20,17 +20,17 @@ from typing import Any
 import numpy as np
 
 from mwnav.interfaces import Cell
-from mwnav.world_json import (
+from mwnav.world.generate import MAX_SIZE, check_seed, draw_layout, reachable_cells
+from mwnav.world.json_io import (
     InvalidWorld,
     Unparsed,
-    _as_cell,
-    _as_cells,
-    _is_int,
+    is_int,
     load_object,
+    read_cell,
+    read_cells,
     read_text,
     short,
 )
-from mwnav.world_random import MAX_SIZE, check_seed, draw_layout, reachable_cells
 
 __all__ = [
     "CELL_SIZE_RANGE",
@@ -103,7 +103,7 @@ class _Grid:
 def _check_layout(obj: Any) -> None:
     """Validate and normalise the fields common to GridWorld and Task (in place, frozen-safe)."""
     lo, hi = CELL_SIZE_RANGE
-    if not (_is_int(obj.size) and 2 <= obj.size <= MAX_SIZE):
+    if not (is_int(obj.size) and 2 <= obj.size <= MAX_SIZE):
         raise InvalidWorld(f"size must be an int from 2 to {MAX_SIZE}, got {short(obj.size)}")
     size = int(obj.size)
     cs = obj.cell_size
@@ -113,9 +113,9 @@ def _check_layout(obj: Any) -> None:
     # Compared before float(): an int like 10**400 compares exactly but does not convert.
     if isinstance(cs, Unparsed) or not lo <= cs <= hi:  # NaN fails the comparison too
         raise InvalidWorld(f"cell_size must be from {lo} to {hi} metres, got {short(cs)}")
-    start = _as_cell(obj.start, "start")
-    goal = _as_cell(obj.goal, "goal")
-    waypoints = _as_cells(obj.waypoints, "waypoints", size * size)
+    start = read_cell(obj.start, "start")
+    goal = read_cell(obj.goal, "goal")
+    waypoints = read_cells(obj.waypoints, "waypoints", size * size)
     for name, cell in [("start", start), ("goal", goal)] + [
         (f"waypoints[{k}]", w) for k, w in enumerate(waypoints)
     ]:
@@ -206,7 +206,7 @@ class GridWorld(_Grid):
 
     def __post_init__(self) -> None:
         _check_layout(self)
-        obstacles = _as_cells(self.obstacles, "obstacles", MAX_LISTED)
+        obstacles = read_cells(self.obstacles, "obstacles", MAX_LISTED)
         for k, cell in enumerate(obstacles):
             if not self.in_bounds(cell):
                 raise InvalidWorld(
