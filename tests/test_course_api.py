@@ -34,6 +34,35 @@ def test_partial_credit_is_the_share_of_cases_passed():
     assert result.feedback == ("-4 + 1.5 should be -2.5, yours is 0: check the signs.",)
 
 
+def test_a_failed_core_case_scores_nothing_whatever_else_passes():
+    # 00.add marks no core case, so its first one is the core: failing it costs every mark.
+    result = run_check("00.add", lambda a, b: a + b if a < 0 else 0)
+    assert (result.score, result.max) == (0.0, 2.0)
+    assert result.feedback[0].startswith("2 + 3 should be 5")
+
+
+def test_eq_14s_printed_rk4_weights_score_nothing():
+    # Weights 1, 2, 3, 1 pass h = 0 and leave the input alone, as any step does: no marks.
+    from mwnav.robot import unicycle
+
+    def printed(x, u, h):
+        k1 = unicycle(x, u)
+        k2 = unicycle(x + h / 2 * k1, u)
+        k3 = unicycle(x + h / 2 * k2, u)
+        return x + h / 6 * (k1 + 2 * k2 + 3 * k3 + unicycle(x + h * k3, u))
+
+    result = run_check("04.rk4_step", printed)
+    assert result.score == 0 and "eq. 14 prints 3 for k3" in result.feedback[0]
+
+
+def test_the_core_cases_of_every_exercise_test_random_inputs_where_there_are_any():
+    for ex in exercises():
+        names = [(case.__doc__ or "").strip() for case in ex.cases]
+        core = [(case.__doc__ or "").strip() for case in ex.core_cases()]
+        if any("random" in name for name in names):
+            assert all("random" in name for name in core), (ex.id, core)
+
+
 def test_an_exception_is_feedback_naming_the_line_of_the_cell(capsys):
     source = "def add(a, b):\n    return a + c\n"
     # IPython keeps each cell's source in linecache, so the traceback knows the line's text.
@@ -68,7 +97,7 @@ def test_every_check_appends_one_json_line_to_the_grade_log(tmp_path, monkeypatc
     records = [json.loads(line) for line in log.read_text().splitlines()]
     assert [r["exercise"] for r in records] == ["00.add", "00.add"]
     assert [(r["score"], r["max"]) for r in records] == [(2.0, 2.0), (0.0, 2.0)]
-    assert records[0]["feedback"] == "" and "add, do not subtract" in records[1]["feedback"]
+    assert records[0]["feedback"] == [] and "add, do not subtract" in records[1]["feedback"][0]
 
 
 def test_an_unknown_id_says_how_to_fix_it():

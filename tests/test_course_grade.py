@@ -40,7 +40,7 @@ def test_partial_credit_and_the_json_shape(tmp_path, capsys):
         "00.add": {
             "score": 1.0,
             "max": 2.0,
-            "feedback": "-4 + 1.5 should be -2.5, yours is 0: check the signs.",
+            "feedback": ["-4 + 1.5 should be -2.5, yours is 0: check the signs."],
         }
     }
 
@@ -65,8 +65,8 @@ def test_a_loop_is_graded_zero_within_the_timeout_and_its_processes_are_killed(t
     assert code == 0
     record = json.loads(out)["00.add"]
     assert record["score"] == 0 and record["max"] == 2
-    assert record["feedback"].startswith("not graded: did not finish within 10 s")
-    assert "cell 4" in record["feedback"]
+    assert record["feedback"][0].startswith("not graded: did not finish within 10 s")
+    assert "cell 4" in record["feedback"][0]
     assert elapsed < 10 + 20  # the limit, plus starting the command on a busy machine
     assert _ends_within(int(pid_file.read_text()), seconds=5)
 
@@ -89,10 +89,12 @@ def test_a_check_past_its_own_limit_costs_that_exercise_and_the_notebook_goes_on
     path = toy_notebook(tmp_path / "00_slow.ipynb", "    while True:\n        pass")
     code, out, _ = grade(capsys, path, "--check-timeout", "2", "--timeout", "120")
     assert code == 0
-    head, columns, row = out.splitlines()  # no line saying the run stopped: it ran to the end
+    head, columns, row, *wrapped = out.splitlines()  # no line says the run stopped: it ended
     assert head.startswith("00_slow.ipynb: 0/2 (")
     assert row.split()[:3] == ["00.add", "0", "2"]
-    assert "on the case '2 + 3' your code did not finish within 2 s" in row
+    sentence = " ".join([row.split(maxsplit=3)[3], *(line.strip() for line in wrapped)])
+    assert "on the case '2 + 3' your code did not finish within 2 s" in sentence
+    assert all(len(line) <= 100 for line in out.splitlines())
 
 
 def test_ten_gigabytes_fail_inside_the_memory_limit(tmp_path, capsys):
@@ -103,7 +105,7 @@ def test_ten_gigabytes_fail_inside_the_memory_limit(tmp_path, capsys):
     assert code == 0 and time.perf_counter() - start < 60
     record = json.loads(out)["00.add"]
     assert record["score"] == 0
-    assert "MemoryError" in record["feedback"]
+    assert "MemoryError" in record["feedback"][0]
 
 
 def test_a_notebook_that_stops_before_the_exercise_says_where(tmp_path, capsys):
@@ -112,7 +114,7 @@ def test_a_notebook_that_stops_before_the_exercise_says_where(tmp_path, capsys):
     nb.cells.insert(2, new_code_cell("# set-up\nvalue = undefined_name + 1"))
     nbformat.write(nb, path)
     code, out, _ = grade(capsys, path, "--json")
-    feedback = json.loads(out)["00.add"]["feedback"]
+    (feedback,) = json.loads(out)["00.add"]["feedback"]
     assert code == 0
     assert feedback == (
         "not graded: the notebook stopped with NameError: name 'undefined_name' is not defined "
@@ -127,7 +129,7 @@ def test_a_deleted_check_counts_as_zero_and_the_lesson_comes_from_the_check_line
     nbformat.write(nb, deleted)
     code, out, _ = grade(capsys, deleted, "--json")
     assert code == 0
-    assert json.loads(out)["00.add"]["feedback"].startswith("no check ran")
+    assert json.loads(out)["00.add"]["feedback"][0].startswith("no check ran")
     # No lesson number in the file name: the exercises are the ones its check lines name.
     renamed = toy_notebook(tmp_path / "my_work.ipynb")
     code, out, _ = grade(capsys, renamed, "--json")

@@ -73,5 +73,5 @@ def test_the_student_notebook_runs_and_every_exercise_scores_below_full(path, tm
     assert len(report.grades) == len(cells)
     for grade in report.grades:
         assert grade.score < grade.max, grade
-        assert grade.feedback.startswith("not done yet"), grade
+        assert grade.feedback[0].startswith("not done yet"), grade
         assert "Traceback" not in grade.feedback

@@ -22,7 +22,8 @@ passes and mwnav's own otherwise (saying so in one line), so the cells below kee
 
 An exception in the student's code is caught and reported as feedback for that case (its type,
 message and the line of the student's cell it came from), never as a traceback. The score is the
-exercise's points times the share of cases passed. When the environment variable
+exercise's points times the share of cases passed, and nothing while a core case (the main test,
+``@EX.case(core=True)``; the first case if none is marked) fails. When the environment variable
 ``MWNAV_GRADE_LOG`` names a file, every check appends its result to it as one JSON line: that is
 how ``mwnav grade`` collects the scores of a notebook it executes.
 """
@@ -86,8 +87,8 @@ class CheckResult:
         return self.score >= self.max
 
     def as_dict(self) -> dict[str, Any]:
-        """``{"score": s, "max": m, "feedback": "..."}``, the record ``mwnav grade`` prints."""
-        return {"score": self.score, "max": self.max, "feedback": " ".join(self.feedback)}
+        """``{"score": s, "max": m, "feedback": [sentence, ...]}``: what ``mwnav grade`` reads."""
+        return {"score": self.score, "max": self.max, "feedback": list(self.feedback)}
 
 
 @dataclasses.dataclass
@@ -112,6 +113,7 @@ class Exercise:
     points: float
     reference: Callable[..., Any]
     cases: list[Case] = dataclasses.field(default_factory=list)
+    core: list[Case] = dataclasses.field(default_factory=list)
 
     def __post_init__(self) -> None:
         if not _ID.match(self.id):
@@ -122,10 +124,25 @@ class Exercise:
             raise ValueError(f"exercise {self.id} is declared twice")
         _REGISTRY[self.id] = self
 
-    def case(self, function: Case) -> Case:
-        """Decorator: add ``function(answer) -> None | feedback`` to the cases."""
-        self.cases.append(function)
-        return function
+    def case(self, function: Case | None = None, *, core: bool = False) -> Any:
+        """Decorator: add ``function(answer) -> None | feedback`` to the cases.
+
+        ``@EX.case(core=True)`` marks the exercise's main test (random inputs, as a rule): while
+        a core case fails the exercise scores nothing, so a wrong formula cannot collect marks
+        from the edge cases any answer passes. Without a marked case the first case is the core.
+        """
+
+        def add(case: Case) -> Case:
+            self.cases.append(case)
+            if core:
+                self.core.append(case)
+            return case
+
+        return add if function is None else add(function)
+
+    def core_cases(self) -> list[Case]:
+        """The cases that must pass for any marks: those marked ``core``, else the first."""
+        return list(self.core) if self.core else self.cases[:1]
 
 
 def exercise(exercise_id: str) -> Exercise:
@@ -249,6 +266,8 @@ def run_check(exercise_id: str, answer: Any) -> CheckResult:
         return CheckResult(ex.id, 0.0, float(ex.points), ("not done yet: write the solution.",))
     failures: list[str] = []
     passed = 0
+    core_failed = False
+    core = ex.core_cases()
     try:
         with _time_limit() as seconds:
             for case in ex.cases:
@@ -257,6 +276,7 @@ def run_check(exercise_id: str, answer: Any) -> CheckResult:
                     passed += 1
                 else:
                     failures.append(str(verdict))
+                    core_failed = core_failed or case in core
     except NotImplementedError:
         return CheckResult(
             ex.id,
@@ -270,7 +290,9 @@ def run_check(exercise_id: str, answer: Any) -> CheckResult:
             f"on the case '{what}' your code did not finish within {seconds:g} s{_where(err)}: "
             "look for a loop that never ends (the cases after it were not run)."
         )
-    score = round(ex.points * passed / len(ex.cases), 2) if ex.cases else 0.0
+        core_failed = True  # the cases not run count as failed, a core one among them or not
+    share = 0.0 if core_failed or not ex.cases else passed / len(ex.cases)
+    score = round(ex.points * share, 2)
     return CheckResult(ex.id, score, float(ex.points), tuple(failures))
 
 

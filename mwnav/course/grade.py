@@ -257,7 +257,9 @@ def grade_notebook(path: Path | str, *, limits: GradeLimits | None = None) -> Re
         record = logged.get(name)
         if record is not None:
             score = min(float(record.get("score", 0.0)), points)
-            grades.append(ExerciseGrade(name, score, points, str(record.get("feedback", ""))))
+            said = record.get("feedback") or ()
+            sentences = (said,) if isinstance(said, str) else tuple(str(s) for s in said)
+            grades.append(ExerciseGrade(name, score, points, sentences))
         elif problem:
             grades.append(ExerciseGrade(name, 0.0, points, f"not graded: {problem}."))
         else:

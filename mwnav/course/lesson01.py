@@ -129,7 +129,7 @@ def clamps(update):
     )  # fmt: skip
 
 
-@LOG_ODDS_UPDATE.case
+@LOG_ODDS_UPDATE.case(core=True)
 def random_cells_other_weights(update):
     """36 random cells with l_hit = 0.7, l_free = 0.25, scan_cap = 2.5, clamps [-3, 5]"""
     rng = np.random.default_rng(101)
@@ -232,7 +232,7 @@ def along_minus_y(ray_samples):
     return _compare_rays(ray_samples, "a ray along -y", [((2.3, 4.5), (2.3, 1.0))], 5, 1.0, 0.05)
 
 
-@RAY_SAMPLES.case
+@RAY_SAMPLES.case(core=True)
 def random_rays_half_metre_cells(ray_samples):
     """eight random rays on an 8 x 8 grid of 0.5 m cells"""
     rng = np.random.default_rng(7)
@@ -358,7 +358,7 @@ def other_thresholds(blocked_after):
     return _compare_decisions(blocked_after, "block_at = 5, clear_at = -1", rows, config)
 
 
-@BLOCKED_AFTER.case
+@BLOCKED_AFTER.case(core=True)
 def random_states(blocked_after):
     """60 random cells and thresholds"""
     rng = np.random.default_rng(5)

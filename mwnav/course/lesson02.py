@@ -89,7 +89,7 @@ def three_legs(tour_cost):
     return _compare_tour(tour_cost, (0, 0), [(2, 1), (5, 5), (9, 9)])
 
 
-@TOUR_COST.case
+@TOUR_COST.case(core=True)
 def random_tours(tour_cost):
     """five random tours of 10 x 10 cells"""
     rng = np.random.default_rng(2)
@@ -196,7 +196,7 @@ def ties_to_the_first_listed(greedy_order):
     )
 
 
-@GREEDY_ORDER.case
+@GREEDY_ORDER.case(core=True)
 def random_worlds(greedy_order):
     """six random sets of 3 to 9 waypoints"""
     rng = np.random.default_rng(12)

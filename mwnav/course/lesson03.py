@@ -103,7 +103,7 @@ def resolution_zero(path_points):
     return _compare_points(path_points, "resolution 0", [(1, 1), (1, 2), (0, 2)], 0, 1.0)
 
 
-@PATH_POINTS.case
+@PATH_POINTS.case(core=True)
 def random_walks(path_points):
     """four random walks, resolutions 1 to 5"""
     rng = np.random.default_rng(31)
@@ -200,7 +200,7 @@ def staircase(fn):
     return _compare_resolutions(fn, "a staircase", cells, 3, 1)
 
 
-@SEGMENT_RESOLUTIONS.case
+@SEGMENT_RESOLUTIONS.case(core=True)
 def random_walks_adaptive(fn):
     """five random walks of 6 to 14 cells"""
     rng = np.random.default_rng(32)
@@ -301,7 +301,7 @@ def u_turns(unwrap_yaw):
     return _compare_unwrap(unwrap_yaw, "U-turns", [0.0, math.pi, 0.0, -math.pi, math.pi / 2])
 
 
-@UNWRAP_YAW.case
+@UNWRAP_YAW.case(core=True)
 def random_path_yaws(unwrap_yaw):
     """the atan2 yaws of four random grid walks, and 30 random angles"""
     rng = np.random.default_rng(33)

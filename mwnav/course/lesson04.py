@@ -164,9 +164,19 @@ def _rk4_feedback(rk4_step, x: np.ndarray, u: np.ndarray, h: float) -> str | Non
     )
 
 
+# Two cases, each a real test of the method: a wrong combination (eq. 14's 1, 2, 3, 1) must not
+# collect half the points from properties any step has (h = 0 returns x; the input is kept).
 @RK4_STEP.case
 def rk4_random(rk4_step):
-    """random states and controls"""
+    """random states and controls, the input state left unchanged"""
+    x, u = np.array([1.0, 1.0, 0.5]), np.array([0.6, -0.4])
+    before = x.copy()
+    rk4_step(x, u, 0.2)
+    if not np.array_equal(x, before):
+        return (
+            f"your RK4 step changed its input x from {_vec(before)} to {_vec(x)}: write "
+            "x + ... into a new array (x += ... changes the caller's state)."
+        )
     for x, u, h in _random_cases(44, 6):
         verdict = _rk4_feedback(rk4_step, x, u, h)
         if verdict:
@@ -176,14 +186,11 @@ def rk4_random(rk4_step):
 
 @RK4_STEP.case
 def rk4_straight(rk4_step):
-    """a straight drive (w = 0), where RK4 is exact"""
+    """a straight drive (w = 0), where RK4 is exact, and a step of zero length"""
     x, u, h = np.array([-1.0, 2.0, 2.5]), np.array([0.8, 0.0]), 0.4
-    return _rk4_feedback(rk4_step, x, u, h)
-
-
-@RK4_STEP.case
-def rk4_zero_step(rk4_step):
-    """a step of zero length"""
+    verdict = _rk4_feedback(rk4_step, x, u, h)
+    if verdict:
+        return verdict
     x, u = np.array([0.3, 0.1, -2.9]), np.array([0.5, 1.5])
     got, why = _as_array(rk4_step(x.copy(), u, 0.0), (3,), "the new state")
     if got is None:
@@ -192,20 +199,6 @@ def rk4_zero_step(rk4_step):
         return (
             f"a step of h = 0 from x={_vec(x)} should return x unchanged, yours gives "
             f"{_vec(got)}: every stage's shift and the final sum are multiplied by h."
-        )
-    return None
-
-
-@RK4_STEP.case
-def rk4_keeps_input(rk4_step):
-    """the input state is left unchanged"""
-    x, u = np.array([1.0, 1.0, 0.5]), np.array([0.6, -0.4])
-    before = x.copy()
-    rk4_step(x, u, 0.2)
-    if not np.array_equal(x, before):
-        return (
-            f"your RK4 step changed its input x from {_vec(before)} to {_vec(x)}: write "
-            "x + ... into a new array (x += ... changes the caller's state)."
         )
     return None
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import textwrap
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -15,15 +16,19 @@ __all__ = ["ExerciseGrade", "Report", "format_table", "write_csv"]
 
 @dataclasses.dataclass(frozen=True)
 class ExerciseGrade:
-    """One exercise of one submission."""
+    """One exercise of one submission; ``feedback`` is one sentence per failed case."""
 
     exercise: str
     score: float
     max: float
-    feedback: str
+    feedback: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if isinstance(self.feedback, str):  # one sentence given as a string
+            object.__setattr__(self, "feedback", (self.feedback,) if self.feedback else ())
 
     def as_dict(self) -> dict[str, Any]:
-        return {"score": self.score, "max": self.max, "feedback": self.feedback}
+        return {"score": self.score, "max": self.max, "feedback": list(self.feedback)}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,20 +49,26 @@ class Report:
         return sum(g.max for g in self.grades)
 
     def as_dict(self) -> dict[str, dict[str, Any]]:
-        """``{"exercise id": {"score": s, "max": m, "feedback": "..."}}``."""
+        """``{"exercise id": {"score": s, "max": m, "feedback": [sentence, ...]}}``."""
         return {g.exercise: g.as_dict() for g in self.grades}
 
 
-def format_table(report: Report) -> str:
+def format_table(report: Report, *, width: int = 100) -> str:
     """The report as a plain-text table: exercise, score, max, feedback.
+
+    Each sentence of the feedback starts a line of its own, wrapped to ``width`` characters
+    under the feedback column, so a long sentence never runs off the screen.
 
     Examples
     --------
-    >>> grades = (ExerciseGrade("00.add", 1.0, 2.0, "-4 + 1.5 should be -2.5, yours is 0."),)
-    >>> print(format_table(Report(Path("00_bob.ipynb"), grades, seconds=3.2)))
+    >>> grades = (ExerciseGrade("00.add", 1.0, 2.0, ("-4 + 1.5 should be -2.5, yours is 0.",
+    ...     "-1 + -1 should be -2, yours is 0: check the signs of both numbers you add.")),)
+    >>> print(format_table(Report(Path("00_bob.ipynb"), grades, seconds=3.2), width=60))
     00_bob.ipynb: 1/2 (3.2 s)
     exercise  score   max  feedback
     00.add        1     2  -4 + 1.5 should be -2.5, yours is 0.
+                           -1 + -1 should be -2, yours is 0: check
+                             the signs of both numbers you add.
     """
     name = max([len("exercise"), *(len(g.exercise) for g in report.grades)])
     lines = [f"{report.notebook.name}: {report.score:g}/{report.max:g} ({report.seconds:.1f} s)"]
@@ -67,9 +78,15 @@ def format_table(report: Report) -> str:
         lines.append("  no exercises: this notebook's lesson declares none")
         return "\n".join(lines)
     lines.append(f"{'exercise':<{name}}  {'score':>5}  {'max':>4}  feedback")
+    indent = " " * (name + 15)
     for g in report.grades:
-        feedback = g.feedback or "every case passes"
-        lines.append(f"{g.exercise:<{name}}  {g.score:>5g}  {g.max:>4g}  {feedback}")
+        head = f"{g.exercise:<{name}}  {g.score:>5g}  {g.max:>4g}  "
+        for k, sentence in enumerate(g.feedback or ("every case passes",)):
+            wrapped = textwrap.wrap(
+                sentence, width, initial_indent=head if k == 0 else indent,
+                subsequent_indent=indent + "  ", break_on_hyphens=False,
+            )  # fmt: skip
+            lines.extend(wrapped)
     return "\n".join(lines)
 
 
