@@ -1,4 +1,5 @@
-"""mwnav.ordering.held_karp: orders against brute force, layouts, precisions, ties, inf, reuse."""
+"""mwnav.ordering.held_karp: orders against brute force and the textbook recurrence, layouts,
+precisions, ties, inf, reuse."""
 
 from __future__ import annotations
 
@@ -14,6 +15,8 @@ from hypothesis import strategies as st
 from mwnav import ordering
 from mwnav.ordering import blocked, problem
 from mwnav.ordering import held_karp as hk
+from mwnav.ordering import held_karp_textbook as textbook
+from mwnav.ordering.held_karp import SolveStats
 from mwnav.ordering.tables import Tables, buffer_size
 
 
@@ -73,7 +76,44 @@ def reference_values(inner, last):
 def test_solve_is_the_first_optimal_order(n, seed, kind, inf_share, precision, low_bits):
     first, inner, last = costs(n, seed, kind, inf_share)
     order = hk.solve(first, inner, last, precision=precision, low_bits=low_bits)
-    assert order == (brute_force(first, inner, last) if n else [])
+    assert (
+        order
+        == (brute_force(first, inner, last) if n else [])
+        == textbook.solve(first, inner, last)
+    )
+
+
+def total(first, inner, last, order):
+    """The order's cost, summed from the start to the goal."""
+    if not order:
+        return 0.0
+    legs = [first[order[0]], *(inner[a, b] for a, b in itertools.pairwise(order)), last[order[-1]]]
+    return math.fsum(float(c) for c in legs)
+
+
+@given(
+    n=st.integers(1, 10),
+    seed=st.integers(0, 2**32 - 1),
+    kind=st.sampled_from(["euclidean", "integer", "tenths", "thirds", "perturbed"]),
+    inf_share=st.sampled_from([0.0, 0.1, 0.4]),
+    precision=st.sampled_from(["single", "double", "auto"]),
+)
+@settings(max_examples=60, deadline=None)
+def test_the_tuned_solver_costs_what_the_textbook_recurrence_costs(
+    n, seed, kind, inf_share, precision
+):
+    # Random instances up to 10 waypoints, where brute force is too slow: the same optimum
+    # (costs compared: near-ties summed in another order may be broken differently).
+    first, inner, last = costs(n, seed, kind, inf_share)
+    tuned, plain = (
+        hk.solve(first, inner, last, precision=precision),
+        textbook.solve(first, inner, last),
+    )
+    assert sorted(tuned) == sorted(plain) == list(range(n))
+    want = total(first, inner, last, plain)
+    assert total(first, inner, last, tuned) == pytest.approx(want, rel=1e-9, abs=1e-12) or (
+        math.isinf(want) and math.isinf(total(first, inner, last, tuned))
+    )
 
 
 @pytest.mark.parametrize("symmetric", [False, True])  # symmetric: weights mirrored, not gathered
@@ -97,7 +137,7 @@ def test_refined_values_are_the_float64_values(kind):
     # Recomputed along the states the float32 table cannot rule out: exactly the float64 DP.
     for seed in range(3):
         first, inner, last = costs(8, seed, kind, inf_share=0.1)
-        refine = hk._Refine(inner, last, Tables(inner, last, range(8), np.float32, 3), 10**6)
+        refine = hk.Refine(inner, last, Tables(inner, last, range(8), np.float32, 3), 10**6)
         for (a, mask), value in reference_values(inner, last).items():
             assert refine(a, mask) == value, (a, mask)
 
@@ -113,68 +153,49 @@ def test_values_of_a_subset_table_use_global_indices():
         assert [column[a] for a in nodes] == [full.get((i, local), math.inf) for i in range(4)]
 
 
-def test_exact_ties_in_single_precision_are_decided_in_double(monkeypatch):
+def test_exact_ties_in_single_precision_are_decided_in_double():
     # Grid distances tie exactly (mirror images) but are not exact in float32.
-    refined = []
-    original = hk._Refine.__call__
-
-    def spy(self, a, mask):
-        refined.append((a, mask))
-        return original(self, a, mask)
-
-    monkeypatch.setattr(hk._Refine, "__call__", spy)
     start, goal = (0, 2), (8, 2)
     waypoints = [(2, 3), (2, 1), (4, 3), (4, 1), (6, 3), (6, 1)]
     nodes, matrix = problem.problem(start, waypoints, goal, "euclidean")
     args = matrix[0, 1:-1], matrix[1:-1, 1:-1], matrix[1:-1, -1]
-    single = hk.solve(*args, precision="single")
-    assert refined, "the tie was not resolved in float64"
+    stats = SolveStats()
+    single = hk.solve(*args, precision="single", stats=stats)
+    assert stats.tables == ["float32"] and stats.refined > 0, "the tie was not decided in float64"
     assert single == hk.solve(*args, precision="double") == brute_force(*args)
+    assert single == textbook.solve(*args)
 
 
-def test_too_many_near_ties_fall_back_to_a_double_table(monkeypatch):
-    built = []
-    original = Tables.__init__
-
-    def spy(self, inner, last, nodes, dtype, low_bits):
-        built.append((len(nodes), np.dtype(dtype).name))
-        original(self, inner, last, nodes, dtype, low_bits)
-
-    monkeypatch.setattr(Tables, "__init__", spy)
+def test_too_many_near_ties_fall_back_to_a_double_table():
+    stats = SolveStats()
     first, inner, last = np.full(7, 0.1), np.full((7, 7), 0.1), np.full(7, 0.1)
-    assert hk.solve(first, inner, last, precision="single") == list(range(7))  # all tie
-    assert built[0] == (7, "float32") and built[1][1] == "float64"
-    built.clear()
+    assert hk.solve(first, inner, last, precision="single", stats=stats) == list(range(7))
+    assert stats.tables == ["float32", "float64"]  # all tie: too many states to refine
     first, inner, last = costs(7, 3, "thirds")
-    monkeypatch.setattr(hk, "_Refine", lambda *args: _broke())  # every refinement over budget
-    assert hk.solve(first, inner, last, precision="single") == brute_force(first, inner, last)
+    stats = SolveStats()
+    order = hk.solve(first, inner, last, precision="single", refine_budget=0, stats=stats)
+    assert stats.tables == ["float32", "float64"] and stats.refined == 0  # over budget at once
+    assert order == brute_force(first, inner, last)
+    with pytest.raises(ValueError, match="refine_budget must be an int >= 0"):
+        hk.solve(first, inner, last, refine_budget=-1)
 
 
-def _broke():
-    raise hk._OverBudget
-
-
-def test_integer_costs_need_no_refinement(monkeypatch):
-    monkeypatch.setattr(hk, "_Refine", None)  # calling it would fail
+def test_integer_costs_need_no_refinement():
     first, inner, last = costs(7, 11, "integer")
-    assert hk.solve(first, inner, last, precision="single") == brute_force(first, inner, last)
+    stats = SolveStats()
+    order = hk.solve(first, inner, last, precision="single", stats=stats)
+    assert stats.tables == ["float32"] and stats.refined == 0
+    assert order == brute_force(first, inner, last)
 
 
 @pytest.mark.parametrize("scale", [-1.0, 1e31, 1e-31], ids=["negative", "huge", "tiny"])
-def test_costs_float32_cannot_bound_use_float64(monkeypatch, scale):
-    dtypes = []
-    original = Tables.__init__
-
-    def spy(self, inner, last, nodes, dtype, low_bits):
-        dtypes.append(np.dtype(dtype).name)
-        original(self, inner, last, nodes, dtype, low_bits)
-
-    monkeypatch.setattr(Tables, "__init__", spy)
+def test_costs_float32_cannot_bound_use_float64(scale):
     first, inner, last = costs(6, 5, "euclidean")
     inner = inner.copy()
     inner[0, 1] = scale * inner[0, 1]
-    order = hk.solve(first, inner, last, precision="single")
-    assert dtypes == ["float64"] and order == brute_force(first, inner, last)
+    stats = SolveStats()
+    order = hk.solve(first, inner, last, precision="single", stats=stats)
+    assert stats.tables == ["float64"] and order == brute_force(first, inner, last)
 
 
 def test_inf_everywhere_and_tiny_instances():
@@ -243,22 +264,14 @@ def test_numpy_buffer_size_is_restored(n):
         np.setbufsize(before)
 
 
-def test_numpy_buffer_size_is_restored_after_an_error(monkeypatch):
-    def broken(self, w, to_goal):
-        self._rows(1000)  # the build changes the buffer size, then fails
-        assert np.getbufsize() != 4096
-        raise MemoryError("no room")
-
-    monkeypatch.setattr(Tables, "_dense", broken)
+def test_numpy_buffer_size_is_restored_after_an_error():
+    # The table build changes the buffer size inside buffer_size(): restored on an error too.
     before = np.getbufsize()
-    try:
-        np.setbufsize(4096)
-        with pytest.raises(MemoryError):
-            hk.solve(*costs(12, 1, "euclidean"))
-        assert np.getbufsize() == 4096
-    finally:
-        np.setbufsize(before)
-    with buffer_size():  # the context manager alone, without an error
+    with pytest.raises(MemoryError), buffer_size():
+        np.setbufsize(256)
+        raise MemoryError("no room")
+    assert np.getbufsize() == before
+    with buffer_size():  # and without an error
         np.setbufsize(256)
     assert np.getbufsize() == before
 
@@ -280,6 +293,9 @@ def test_walk_from_any_start_over_any_subset_is_solve(n, seed, kind, precision):
         expected = hk.solve(start[subset], inner[np.ix_(subset, subset)], last[subset])
         assert hk.walk(table, start, subset) == [subset[a] for a in expected]
         assert brute_force(start[subset], inner[np.ix_(subset, subset)], last[subset]) == expected
+        assert (
+            textbook.solve(start[subset], inner[np.ix_(subset, subset)], last[subset]) == expected
+        )
 
 
 def test_walk_checks_its_arguments():
@@ -296,7 +312,7 @@ def test_walk_checks_its_arguments():
 
 
 def test_layout_indices_are_kept_within_their_byte_limit():
-    cache = blocked._IndexCache(limit=4000)
+    cache = blocked.IndexCache(limit=4000)
     made = []
 
     def make(size):
@@ -331,8 +347,8 @@ def test_a_layout_too_wide_for_its_indices_is_refused():
 
 def test_layouts_whose_indices_outgrow_the_cache_keep_none():
     lay = blocked.plan(5, 16)  # 21 waypoints
-    assert lay.index_bytes > blocked._INDICES.limit >= blocked.plan(5, 15).index_bytes
+    assert lay.index_bytes > blocked.INDICES.limit >= blocked.plan(5, 15).index_bytes
     first, inner, last = costs(21, 2, "euclidean")
     assert hk.default_low_bits(21) == 5
     hk.solve(first, inner, last)
-    assert not any(key[1:3] == (5, 16) for key in blocked._INDICES.items if key[0] != "low")
+    assert not any(key[1:3] == (5, 16) for key in blocked.INDICES.items if key[0] != "low")

@@ -26,7 +26,7 @@ import numpy as np
 
 from mwnav.ordering.subsets import cube
 
-__all__ = ["build", "plan", "ufunc_buffer"]
+__all__ = ["INDICES", "IndexCache", "build", "plan", "ufunc_buffer"]
 
 BUDGET = 1 << 18  # entries of a min-plus temporary per numpy call: 1 MB, in L2 (measured)
 _LONG_ROW = 150  # rows at least this long run faster with a short ufunc buffer (measured)
@@ -39,7 +39,7 @@ def ufunc_buffer(length: int) -> int:
     return 128 if length >= _LONG_ROW else 8192
 
 
-class _IndexCache:
+class IndexCache:
     """Gather indices by key, kept while their bytes stay under ``limit`` (least recent out).
 
     They depend only on the layout, so the sizes a process solves again and again (a mission's
@@ -75,7 +75,7 @@ class _NoCache:
         return np.ascontiguousarray(make())
 
 
-_INDICES = _IndexCache(48 << 20)
+INDICES = IndexCache(48 << 20)  # the process-wide cache of the layouts' gather indices
 
 
 @lru_cache(maxsize=64)
@@ -227,7 +227,7 @@ def build(w: np.ndarray, to_goal: np.ndarray, t: int, bufsize: Callable[[int], N
     if t:
         layers[1][0][np.arange(t), np.arange(t), 0] = to_goal[:t]
     work, buffer = np.empty(lay.work, dtype), np.empty(BUDGET, dtype)
-    cache = _INDICES if lay.index_bytes <= _INDICES.limit else _NoCache
+    cache = INDICES if lay.index_bytes <= INDICES.limit else _NoCache
     # Symmetric costs: group r - p's weights are group p's, transposed, blocks reversed
     # (complements reverse the order of subsets), a copy instead of a gather.
     symmetric, weights = bool(np.array_equal(w, w.T)), {}

@@ -36,13 +36,13 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from mwnav.ordering.tables import Tables
 
-__all__ = ["build", "default_low_bits", "solve", "walk"]
+__all__ = ["Refine", "SolveStats", "build", "default_low_bits", "solve", "walk"]
 
 _SINGLE_FROM = 10  # float32 from this many waypoints; below, float64 is just as fast
 _SMALL = 13  # one dense block up to this many waypoints; above, a few low bits (measured):
@@ -66,6 +66,23 @@ def _integral(inner: np.ndarray, last: np.ndarray) -> bool:
     return bool(top < 2**24 and np.array_equal(finite, np.rint(finite)))
 
 
+@dataclass
+class SolveStats:
+    """What a call of :func:`solve` or :func:`walk` did: pass one as ``stats=`` to fill it in.
+
+    Attributes
+    ----------
+    tables : list of str
+        The dtype of each table built, in order (``"float32"`` first, then ``"float64"`` when
+        near-ties fell back to a float64 table of the remaining waypoints).
+    refined : int
+        States ``g[a, S]`` recomputed in float64 to decide near-ties of a float32 table.
+    """
+
+    tables: list[str] = field(default_factory=list)
+    refined: int = 0
+
+
 def solve(
     first: np.ndarray,
     inner: np.ndarray,
@@ -74,6 +91,8 @@ def solve(
     tie_tol: float = 1e-9,
     low_bits: int | None = None,
     precision: str = "auto",
+    refine_budget: int | None = None,
+    stats: SolveStats | None = None,
 ) -> list[int]:
     """The cheapest order of the waypoints: start -> every waypoint once -> goal.
 
@@ -94,6 +113,11 @@ def solve(
     precision : {"auto", "single", "double"}
         Table dtype. "auto" uses float32 from 10 waypoints when the costs allow it; "single"
         forces float32 where it is safe (ties are still decided in float64); "double" float64.
+    refine_budget : int, optional
+        The most states a float32 table's near-ties may recompute in float64 before the rest is
+        solved on a float64 table (same answer; default: grows with the waypoints left).
+    stats : SolveStats, optional
+        Filled in with the tables built and the states refined.
 
     Returns
     -------
@@ -118,10 +142,13 @@ def solve(
         )
     every, low = _costs(first, inner, last)
     _check_layout(precision, low_bits)
+    if refine_budget is not None and (not _is_int(refine_budget) or refine_budget < 0):
+        raise ValueError(f"refine_budget must be an int >= 0 or None, got {refine_budget!r}")
+    stats = SolveStats() if stats is None else stats
     if n == 0:
         return []
-    table = _build(inner, last, every, low, low_bits, precision)
-    return _walk(first, inner, last, table.tables, tie_tol)
+    table = _build(inner, last, every, low, low_bits, precision, stats)
+    return _walk(first, inner, last, table.tables, tie_tol, stats, budget=refine_budget)
 
 
 def _costs(*arrays: np.ndarray) -> tuple[np.ndarray, float]:
@@ -151,7 +178,7 @@ def default_low_bits(n: int) -> int:
     return n if n <= _SMALL else _LOW_BITS.get(n, 6)
 
 
-def _build(inner, last, every, low, low_bits, precision) -> Table:
+def _build(inner, last, every, low, low_bits, precision, stats: SolveStats) -> Table:
     n = len(last)
     low_bits = default_low_bits(n) if low_bits is None else int(low_bits)
     t = min(n, low_bits)
@@ -165,6 +192,7 @@ def _build(inner, last, every, low, low_bits, precision) -> Table:
     dtype = np.float32 if single and _single_safe(every, low) else np.float64
     inner, last = inner.copy(), last.copy()
     inner.flags.writeable = last.flags.writeable = False
+    stats.tables.append(np.dtype(dtype).name)
     return Table(inner, last, Tables(inner, last, range(n), dtype, low_bits), low_bits)
 
 
@@ -195,7 +223,7 @@ def build(
         raise ValueError(f"inner {inner.shape}, last {last.shape}: give (n, n) and n costs")
     _check_layout(precision, low_bits)
     every, low = _costs(inner, last)
-    return _build(inner, last, every, low, low_bits, precision)
+    return _build(inner, last, every, low, low_bits, precision, SolveStats())
 
 
 def walk(
@@ -204,12 +232,15 @@ def walk(
     subset: list[int] | None = None,
     *,
     tie_tol: float = 1e-9,
+    stats: SolveStats | None = None,
 ) -> list[int]:
     """The cheapest order of the waypoints ``subset`` (default all) from a start with costs
     ``first`` (``first[a]``: start to waypoint a; entries outside ``subset`` are ignored).
 
-    The same order as :func:`solve` on those waypoints, ties included, read from the table.
+    The same order as :func:`solve` on those waypoints, ties included, read from the table;
+    ``stats`` as for :func:`solve` (a table is built only for negative start costs).
     """
+    stats = SolveStats() if stats is None else stats
     n = len(table.last)
     first = np.asarray(first, dtype=np.float64)
     if first.shape != (n,):
@@ -221,28 +252,37 @@ def walk(
     tables = table.tables
     if tables.single and low < 0:  # float32's rounding bound needs costs >= 0
         tables = Tables(table.inner, table.last, range(n), np.float64, table.low_bits)
-    return _walk(first, table.inner, table.last, tables, tie_tol, left)
+        stats.tables.append("float64")
+    return _walk(first, table.inner, table.last, tables, tie_tol, stats, left)
 
 
 def _check_layout(precision: object, low_bits: object) -> None:
     if precision not in ("auto", "single", "double"):
         raise ValueError(f"precision must be 'auto', 'single' or 'double', got {precision!r}")
-    integral = isinstance(low_bits, numbers.Integral) and not isinstance(low_bits, bool)
-    if low_bits is not None and (not integral or low_bits < 0):
+    if low_bits is not None and (not _is_int(low_bits) or low_bits < 0):
         raise ValueError(f"low_bits must be an int >= 0 or None, got {low_bits!r}")
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 class _OverBudget(Exception):
     """The near-optimal states are too many: a float64 table is then cheaper."""
 
 
-class _Refine:
+class Refine:
     """Float64 ``g[a, S]`` on demand: the recursion follows only the predecessors whose float32
-    value is within the rounding bound of the best (no other can be the minimum), memoised."""
+    value is within the rounding bound of the best (no other can be the minimum), memoised.
 
-    def __init__(self, inner, last, tables, budget):
+    ``refine(a, mask)`` is the float64 value of the state; past ``budget`` new states it
+    raises, and the caller solves the rest on a float64 table instead.
+    """
+
+    def __init__(self, inner, last, tables: Tables, budget: int) -> None:
         self.w, self.last, self.tables, self.budget = inner.tolist(), last.tolist(), tables, budget
         self.memo: dict[tuple[int, int], float] = {}
+        self.computed = 0  # states computed (memo misses)
 
     def __call__(self, a: int, mask: int) -> float:
         key, rest = (a, mask), mask ^ (1 << a)
@@ -250,6 +290,7 @@ class _Refine:
             self.budget -= 1
             if self.budget < 0:
                 raise _OverBudget
+            self.computed += 1
             column, row = self.tables.values(rest) if rest else [], self.w[a]
             near = [(row[b] + column[b], b) for b in range(len(row)) if rest >> b & 1]
             low = min(near)[0] if near else 0.0
@@ -268,7 +309,7 @@ def _first_fit(through: list[float], opt: float | None, tie_tol: float) -> tuple
     return (through.index(low) if k is None else k), opt  # fallback: float noise
 
 
-def _walk(first, inner, last, tables, tie_tol, left=None) -> list[int]:
+def _walk(first, inner, last, tables, tie_tol, stats, left=None, budget=None) -> list[int]:
     """Read the order forwards: each time the first waypoint that can still be optimal."""
     n = len(last)
     rows, row, head = inner.tolist(), first.tolist(), 0.0
@@ -292,13 +333,19 @@ def _walk(first, inner, last, tables, tie_tol, left=None) -> list[int]:
                         # a state costs about 2 m us, a float64 table m^2 2^m ns; grid ties
                         # need about 30 states (measured)
                         m = len(left)
-                        refine = refine or _Refine(inner, last, tables, max(64, m << m >> 11))
-                        exact = {k: refine(left[k], remaining) for k in near}
+                        budget = max(64, m << m >> 11) if budget is None else budget
+                        refine = refine or Refine(inner, last, tables, budget)
+                        before = refine.computed
+                        try:
+                            exact = {k: refine(left[k], remaining) for k in near}
+                        finally:
+                            stats.refined += refine.computed - before
                         through = [
                             head + row[a] + exact.get(k, math.inf) for k, a in enumerate(left)
                         ]
                 except _OverBudget:  # many near-ties: the rest on a float64 table
                     tables = Tables(inner, last, left, np.float64, default_low_bits(len(left)))
+                    stats.tables.append("float64")
                     column = tables.values(remaining)
                     through = [head + row[a] + column[a] for a in left]
                 k, opt = _first_fit(through, opt, tie_tol)
