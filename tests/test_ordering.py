@@ -13,7 +13,9 @@ from hypothesis import strategies as st
 
 from mwnav import order_waypoints, tour_cost
 from mwnav import ordering as o
+from mwnav.ordering import held_karp_textbook
 from mwnav.ordering.permutations import sample_ranks, unrank
+from mwnav.ordering.problem import path_cost, problem
 
 METHODS = ["greedy", "best_cost", "probabilistic", "exact", "heuristic"]
 ALL = [*METHODS, "auto"]
@@ -41,6 +43,14 @@ def brute_force(start, waypoints, goal, cost):
     return best, best_order
 
 
+def textbook(start, waypoints, goal, cost):
+    """The order by the textbook Held-Karp recurrence, the goal appended, and its cost."""
+    nodes, matrix = problem(start, waypoints, goal, cost)
+    seq = held_karp_textbook.solve(matrix[0, 1:-1], matrix[1:-1, 1:-1], matrix[1:-1, -1])
+    full = [0, *(a + 1 for a in seq), len(nodes) - 1]
+    return [nodes[k] for k in full[1:]], path_cost(matrix, full)
+
+
 @st.composite
 def instances(draw, max_waypoints=8):
     n = draw(st.integers(0, max_waypoints))
@@ -66,6 +76,7 @@ def test_exact_equals_best_cost(case):
     assert result.cost == pytest.approx(reference.cost, rel=1e-12, abs=1e-12)
     assert result.order == reference.order  # same tie-break: lexicographic in input order
     assert result.order[-1] == goal and sorted(result.order[:-1]) == sorted(waypoints)
+    assert (result.order, result.cost) == textbook(start, waypoints, goal, cost)
 
 
 @given(instances(max_waypoints=6))
@@ -118,6 +129,7 @@ def test_exact_past_twelve_matches_single_row_layout():
     blocked = o.exact(cells[0], cells[2:], cells[1], low_bits=9)  # 13 waypoints: high and low
     single = o.exact(cells[0], cells[2:], cells[1], low_bits=13)
     assert (blocked.order, blocked.cost) == (single.order, single.cost)
+    assert blocked.cost == pytest.approx(textbook(cells[0], cells[2:], cells[1], "euclidean")[1])
     assert blocked.cost <= o.greedy(cells[0], cells[2:], cells[1]).cost
 
 
