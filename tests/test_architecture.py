@@ -117,8 +117,30 @@ def test_no_import_cycles_between_modules():
     assert not list(nx.simple_cycles(graph))
 
 
+def _private(name: str) -> bool:
+    return name.startswith("_") and not name.startswith("__")
+
+
+def _patched_names(call: ast.Call) -> list[str]:
+    """What a patch call names, if private: ``monkeypatch.setattr(obj, "_y", ...)``,
+    ``monkeypatch.setattr("mwnav.x._y", ...)``, ``mock.patch("mwnav.x._y")``,
+    ``mock.patch.object(obj, "_y")``."""
+    func = ast.unparse(call.func)
+    if not (func.endswith(("setattr", "delattr", "patch", "patch.object", "patch.dict"))):
+        return []
+    strings = [a.value for a in call.args[:2] if isinstance(a, ast.Constant)]
+    found = []
+    for text in (t for t in strings if isinstance(t, str)):
+        if text.startswith("mwnav.") and any(_private(part) for part in text.split(".")):
+            found.append(text)  # a dotted target: "mwnav.x._y"
+        elif _private(text) and len(call.args) >= 2 and text == getattr(call.args[1], "value", ""):
+            found.append(f"{ast.unparse(call.args[0])}.{text}")  # (object, "_y")
+    return found
+
+
 def _private_uses(path: Path) -> list[str]:
-    """``from mwnav.x import _y`` and ``mwnav.x._y`` / ``alias._y`` on an imported mwnav module."""
+    """``from mwnav.x import _y``, ``mwnav.x._y`` / ``alias._y`` on an imported mwnav module, and
+    patches of private names (:func:`_patched_names`)."""
     found, aliases = [], {}
     for node in _import_nodes(path):
         if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mwnav"):
@@ -132,6 +154,8 @@ def _private_uses(path: Path) -> list[str]:
                 if alias.name.startswith("mwnav") and alias.asname:
                     aliases[alias.asname] = alias.name
     for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Call):
+            found.extend(_patched_names(node))
         if isinstance(node, ast.Attribute) and node.attr.startswith("_"):
             if node.attr.startswith("__"):
                 continue
@@ -146,11 +170,60 @@ def test_no_private_name_is_imported_from_another_module(name):
     assert not _private_uses(FILES[name]), "make it public where it is owned, or keep it there"
 
 
-@pytest.mark.xfail(strict=True, reason="tests still reach private names")
+# Members of third-party objects that have no public reader: ipywidgets keeps a widget's CSS
+# classes in the synced trait ``_dom_classes`` (``add_class`` writes it, nothing reads it).
+THIRD_PARTY_MEMBERS = {"_dom_classes"}
+
+
+def _private_members(path: Path) -> list[str]:
+    """``obj._y`` on any object but the test's own (``self``, ``cls``)."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Attribute) and _private(node.attr):
+            base = ast.unparse(node.value)
+            if base not in ("self", "cls") and node.attr not in THIRD_PARTY_MEMBERS:
+                found.append(f"{base}.{node.attr}")
+    return found
+
+
 def test_the_tests_use_public_names_only():
     tests = Path(__file__).parent
-    found = {p.name: uses for p in sorted(tests.glob("*.py")) if (uses := _private_uses(p))}
-    assert not found
+    found = {
+        p.name: uses
+        for p in sorted(tests.glob("*.py"))
+        if (uses := _private_uses(p) + _private_members(p))
+    }
+    assert not found, "give the code a public seam, or test the behaviour from outside"
+
+
+@pytest.mark.parametrize(
+    "source",
+    [
+        "from mwnav.ordering.held_karp import _Refine",
+        "import mwnav.ordering.held_karp as hk\nhk._Refine",
+        "monkeypatch.setattr(hk, '_Refine', None)",
+        "monkeypatch.setattr(Tables, '_dense', broken)",
+        "monkeypatch.setattr('mwnav.mission.simulation._check', None)",
+        "monkeypatch.delattr('mwnav.ordering.blocked._INDICES')",
+        "mock.patch('mwnav.ordering.held_karp._OverBudget')",
+        "mock.patch.object(Tables, '_dense')",
+        "with patch('mwnav.sim._truth'): pass",
+    ],
+)
+def test_private_uses_catches_imports_attributes_and_patches(source, tmp_path):
+    path = tmp_path / "test_x.py"
+    path.write_text(source)
+    assert _private_uses(path)
+
+
+def test_private_uses_lets_public_patches_and_dunders_pass(tmp_path):
+    path = tmp_path / "test_x.py"
+    path.write_text(
+        "monkeypatch.setattr(mwnav, 'simulate', f)\nmonkeypatch.setenv('_X', '1')\n"
+        "monkeypatch.setattr(obj, '__call__', f)\nmock.patch('mwnav.mission.simulate')\n"
+        "x = mwnav.__version__\n"
+    )
+    assert not _private_uses(path)
 
 
 def test_the_navigator_step_is_typed_end_to_end():

@@ -168,19 +168,19 @@ def _planner(**settings) -> TargetPlanner:
 def test_the_norm_rule_counts_the_yaw_error_with_the_distance():
     # 0.1 m from the waypoint's centre (2.5, 0.5) with a yaw error of 0.1 rad: |e| = 0.141.
     planner = _planner(reach_rule="norm")
-    assert planner._check_reached(np.array([2.4, 0.5, 0.1]))
+    assert planner.check_reached(np.array([2.4, 0.5, 0.1]))
     # 0.1 m and 0.13 rad: |e| = 0.164 > 0.16, while position alone would reach.
-    assert not _planner(reach_rule="norm")._check_reached(np.array([2.4, 0.5, 0.13]))
-    assert _planner()._check_reached(np.array([2.4, 0.5, 0.13]))
+    assert not _planner(reach_rule="norm").check_reached(np.array([2.4, 0.5, 0.13]))
+    assert _planner().check_reached(np.array([2.4, 0.5, 0.13]))
 
 
 def test_a_stopped_robot_reaches_within_the_wider_tolerance():
     rule = StoppedReach(tolerance=0.2, yaw_tolerance=0.07, ticks=3)
     planner = _planner(reach_rule="norm", reach_stopped=rule)
     pose = np.array([2.32, 0.5, 0.0])  # 0.18 m short, as the -1.5 end speed leaves the robot
-    assert [planner._check_reached(pose) for _ in range(5)] == [False, False, False, True, False]
+    assert [planner.check_reached(pose) for _ in range(5)] == [False, False, False, True, False]
     moving = _planner(reach_rule="norm", reach_stopped=rule)
-    assert not any(moving._check_reached(pose - [0.01 * k, 0, 0]) for k in range(5))
+    assert not any(moving.check_reached(pose - [0.01 * k, 0, 0]) for k in range(5))
     with pytest.raises(ValueError, match="StoppedReach.ticks must be an int >= 1"):
         StoppedReach(ticks=0)
 

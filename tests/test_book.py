@@ -444,7 +444,8 @@ def test_the_full_missions_animation_draws_offline(site, visit):
     viewers = [f for f in page.frames if f.evaluate("typeof viewer !== 'undefined'")]
     assert viewers, "no meshcat viewer in the page's frames"
     for frame in viewers:
-        lengths = frame.evaluate("[...new Set(viewer.animator.actions.map(a => a._clip.duration))]")
+        clips = "viewer.animator.actions.map(a => a.getClip().duration)"
+        lengths = frame.evaluate(f"[...new Set({clips})]")
         assert len(lengths) == 1, f"the clips loop on {len(lengths)} different timelines"
     assert not visit.remote, f"requests left file://: {visit.remote}"
 

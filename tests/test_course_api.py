@@ -7,7 +7,7 @@ import time
 import pytest
 
 from mwnav.course import UnknownExercise, check, exercise, exercises, run_check
-from mwnav.course.lesson00 import _add
+from mwnav.course.lesson00 import reference_add
 
 
 def test_a_right_answer_scores_full_marks_and_is_returned(capsys):
@@ -21,7 +21,7 @@ def test_a_right_answer_scores_full_marks_and_is_returned(capsys):
 def test_a_wrong_answer_gets_sentences_and_the_reference(capsys):
     returned = check("00.add", lambda a, b: a - b)
     out = capsys.readouterr().out
-    assert returned is _add
+    assert returned is reference_add
     assert out.startswith("00.add (adding two numbers): 0/2.\n")
     assert "2 + 3 should be 5, yours is -1: add, do not subtract." in out
     assert "mwnav's own version" in out

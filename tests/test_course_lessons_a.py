@@ -51,7 +51,7 @@ def test_not_done_yet_scores_zero(ex):
 # --- the references are mwnav's own behaviour -------------------------------------------------
 def test_log_odds_and_ray_samples_rebuild_a_scan():
     """The two references reproduce OccupancyGrid.integrate on a fan of rays."""
-    from mwnav.course.lesson01 import _log_odds_update, _ray_samples
+    from mwnav.course.lesson01 import reference_log_odds_update, reference_ray_samples
 
     config = MapConfig()
     grid = OccupancyGrid(6, 1.0, config)
@@ -60,23 +60,24 @@ def test_log_odds_and_ray_samples_rebuild_a_scan():
     hx, hy = origin[0] + 3.3 * np.cos(angles), origin[1] + 3.3 * np.sin(angles)
     grid.integrate(origin, hx, hy)
     passes = sum(
-        _ray_samples(origin, (x, y), 6, 1.0, config.hit_push) for x, y in zip(hx, hy, strict=True)
+        reference_ray_samples(origin, (x, y), 6, 1.0, config.hit_push)
+        for x, y in zip(hx, hy, strict=True)
     )
-    rebuilt = _log_odds_update(np.zeros((6, 6)), grid.hits, passes, config)
+    rebuilt = reference_log_odds_update(np.zeros((6, 6)), grid.hits, passes, config)
     assert np.allclose(rebuilt, grid.log_odds)
     assert grid.hits.max() > config.scan_cap and np.abs(grid.log_odds).max() == config.scan_cap
 
 
 def test_blocked_after_follows_known_map():
-    from mwnav.course.lesson01 import _blocked_after
+    from mwnav.course.lesson01 import reference_blocked_after
 
     m = KnownMap(3)
     ys = np.linspace(1.05, 1.95, 10)
     m.update((0.5, 1.5), np.ones(10), ys, robot_cell=(0, 1))
     config = m.config
     assert (1, 1) in m.blocked
-    assert _blocked_after(float(m.log_odds[1, 1]), False, False, config)
-    assert not _blocked_after(12.0, False, True, config)
+    assert reference_blocked_after(float(m.log_odds[1, 1]), False, False, config)
+    assert not reference_blocked_after(12.0, False, True, config)
 
 
 # --- wrong answers get the sentence that says where to look -----------------------------------

@@ -158,7 +158,7 @@ def test_cte_to_the_vertices_or_the_infinite_lines():
         p, poly = np.asarray(point, float), np.asarray(polyline, float)
         if len(poly) == 1:
             return float(np.hypot(*(p - poly[0])))
-        return lesson05._line_distance(p, poly)
+        return lesson05.line_distance(p, poly)
 
     assert "clip the projection parameter" in _feedback("05.cross_track_error", lines)
 
@@ -222,7 +222,7 @@ def test_strategy_that_ignores_the_cost_or_forgets_the_goal_or_is_random():
 
 
 def test_ekf_predict_along_the_start_yaw_or_unwrapped():
-    good = lesson06._ekf_predict
+    good = lesson06.reference_ekf_predict
 
     def start_yaw(x, P, v, w, dt, sv, sw):
         new, P_new = good(x, P, v, w, dt, sv, sw)
@@ -241,12 +241,12 @@ def test_ekf_predict_along_the_start_yaw_or_unwrapped():
 
 def test_gps_update_without_its_gate_or_that_copies_the_reading():
     def no_gate(x, P, z, std, gate):
-        return lesson06._gps_update(x, P, z, std, math.inf)
+        return lesson06.reference_gps_update(x, P, z, std, math.inf)
 
     assert "used should be False" in _feedback("06.gps_update", no_gate)
 
     def copy_reading(x, P, z, std, gate):
-        new, P_new, used = lesson06._gps_update(x, P, z, std, gate)
+        new, P_new, used = lesson06.reference_gps_update(x, P, z, std, gate)
         if used:
             new[:2] = z
         return new, P_new, used
@@ -260,15 +260,14 @@ def test_gps_update_without_its_gate_or_that_copies_the_reading():
 def test_shift_is_the_mpc_warm_start():
     N = 6
     mpc = MPC(MPCConfig(horizon=N))
-    rng = np.random.default_rng(0)
-    u = rng.uniform(-0.5, 0.5, (N, 2))
-    x = rng.uniform(-2, 2, (N + 1, 3))
-    mpc._z = mpc._pack(u, x)
+    x_ref = np.column_stack([0.1 * np.arange(1, N + 1), np.zeros(N), np.zeros(N)])
+    plan = mpc.solve(np.zeros(3), x_ref, np.array([0.5, 0.0]))
+    assert plan.success
     for yaw_offset in (0.0, 2 * np.pi, -4 * np.pi):
-        pose = x[1] + np.array([0.01, -0.02, 0.03 + yaw_offset])
-        guess, cold = mpc._guess(pose)
-        u_guess, x_guess = lesson04._shift(u, x, pose)
-        assert not cold and np.allclose(guess, mpc._pack(u_guess, x_guess))
+        pose = plan.x[1] + np.array([0.01, -0.02, 0.03 + yaw_offset])
+        guess, cold = mpc.warm_guess(pose)
+        u_guess, x_guess = lesson04.reference_shift(plan.u, plan.x, pose)
+        assert not cold and np.allclose(guess, mpc.pack(u_guess, x_guess))
 
 
 def test_ekf_references_match_the_pose_estimator():
@@ -276,17 +275,21 @@ def test_ekf_references_match_the_pose_estimator():
     # given the filter's public belief, must do what the filter does.
     rng = np.random.default_rng(1)
     cfg = EstimatorConfig(slip_std=0.0, yaw_slip_std=0.0, contact_slip_std=0.0)
-    x, _ = lesson06._random_belief(rng)
+    x, _ = lesson06.random_belief(rng)
     est = PoseEstimator(x, cfg)
     for _ in range(40):
         x, P = est.pose.copy(), est.cov.copy()
         v, w, dt = rng.uniform(-0.2, 1.0), rng.uniform(-2, 2), 0.15
-        sv, sw = est._odometry_std(v, w)
+        # the odometry noise the settings describe: relative part and floor, in quadrature
+        sv = math.hypot(cfg.v_std_min, cfg.v_std_rel * v)
+        sw = math.hypot(cfg.w_std_min, cfg.w_std_rel * w)
         est.predict(v, w, dt)
-        want_x, want_P = lesson06._ekf_predict(x, P, v, w, dt, sv, sw)
+        want_x, want_P = lesson06.reference_ekf_predict(x, P, v, w, dt, sv, sw)
         assert np.allclose(est.pose, want_x) and np.allclose(est.cov, want_P)
         z = est.pose[:2] + rng.normal(0, 0.1 if rng.random() < 0.7 else 1.0, 2)
-        got_x, got_P, used = lesson06._gps_update(est.pose, est.cov, z, cfg.gps_std, cfg.gps_gate)
+        got_x, got_P, used = lesson06.reference_gps_update(
+            est.pose, est.cov, z, cfg.gps_std, cfg.gps_gate
+        )
         assert est.update_gps(z) == used  # the first rejection is a plain gate
         assert np.allclose(est.pose, got_x) and np.allclose(est.cov, got_P)
 
@@ -301,6 +304,6 @@ def test_next_mode_reference_is_adaptive_weights_on_windows():
         pose = np.array([0.0, 0.0, window[0, 2] + rng.normal(0, 1.0)])
         turning = float(np.abs(np.diff(window[:, 2])).sum())
         yaw_error = abs(float(mwnav.wrap_to_pi(window[0, 2] - pose[2])))
-        mode = lesson05._next_mode(mode, turning, yaw_error, schedule)
+        mode = lesson05.reference_next_mode(mode, turning, yaw_error, schedule)
         weights.update(window, pose)
         assert mode == weights.mode

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from mwnav import ordering as o
-from mwnav.ordering.heuristic import HeuristicConfig, fast_tsp_matrix, open_path
+from mwnav.ordering.greedy import greedy_sequence
+from mwnav.ordering.heuristic import HeuristicConfig, fast_tsp_matrix, open_path, search
 from mwnav.ordering.local_search import improve
 from mwnav.ordering.problem import path_cost, problem
 
@@ -39,10 +40,7 @@ def test_heuristic_is_valid_and_far_better_than_greedy(n):
     assert got.cost < 0.95 * o.greedy(start, waypoints, goal).cost
 
 
-def test_asymmetric_and_inf_costs_use_the_numpy_local_search(monkeypatch):
-    import fast_tsp
-
-    monkeypatch.setattr(fast_tsp, "find_tour", None)  # calling it would fail
+def test_asymmetric_and_inf_costs_use_the_numpy_local_search():
     start, waypoints, goal = _instance(14, 2)
     nodes = [start, *waypoints, goal]
     rng = np.random.default_rng(0)
@@ -53,6 +51,11 @@ def test_asymmetric_and_inf_costs_use_the_numpy_local_search(monkeypatch):
     def cost(a, b):
         return float(table[index[a], index[b]])
 
+    # Without restarts the search is the numpy descent from the greedy path, move for move
+    # (fast-tsp, which cannot take asymmetric costs, would start it elsewhere).
+    _, matrix = problem(start, waypoints, goal, cost)
+    plain = search(matrix, config=HeuristicConfig(kicks=0))
+    assert plain == improve(matrix, greedy_sequence(matrix)) and plain[1] > 0
     got = o.heuristic(start, waypoints, goal, cost=cost)
     best = o.exact(start, waypoints, goal, cost=cost).cost
     assert got.cost <= o.greedy(start, waypoints, goal, cost=cost).cost
@@ -89,17 +92,17 @@ def test_the_fast_tsp_encoding_keeps_start_and_goal_at_the_ends():
     assert open_path([m, 0, 1, m - 1, 2, 3], m) is None
 
 
-def test_auto_is_exact_up_to_its_limit_and_heuristic_beyond(monkeypatch):
-    calls = []
-    monkeypatch.setattr(o.methods, "heuristic", lambda *a, **k: calls.append(a) or None)
-    start, waypoints, goal = _instance(o.AUTO_EXACT_MAX, 0)
-    assert o.order_waypoints(start, waypoints, goal, method="auto") == o.order_waypoints(
-        start, waypoints, goal, method="exact"
-    )
-    assert not calls
-    start, waypoints, goal = _instance(o.AUTO_EXACT_MAX + 1, 0)
-    o.methods.order(start, waypoints, goal, method="auto")
-    assert len(calls) == 1
+def test_auto_is_exact_up_to_its_limit_and_heuristic_beyond():
+    # What a result examined tells the methods apart: exact counts its n 2^(n-1) states, the
+    # heuristic its polishing moves plus one.
+    n = o.AUTO_EXACT_MAX
+    start, waypoints, goal = _instance(n, 0)
+    auto = o.order(start, waypoints, goal, method="auto")
+    assert auto == o.exact(start, waypoints, goal) and auto.examined == n << (n - 1)
+    start, waypoints, goal = _instance(n + 1, 0)
+    auto = o.order(start, waypoints, goal, method="auto")
+    assert auto.examined < 1000 and sorted(auto.order[:-1]) == sorted(waypoints)
+    assert auto.cost <= o.greedy(start, waypoints, goal).cost
 
 
 def test_heuristic_config_is_checked():

@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import math
-from functools import partial
 
 import numpy as np
 import pytest
 
 from mwnav import ordering as o
-from mwnav.ordering import planner as planner_module
-from mwnav.ordering.heuristic import HeuristicConfig
-from mwnav.ordering.local_search import _apply, _best_head_move, polish_head
+from mwnav.ordering.heuristic import EXACT_BELOW, HeuristicConfig
+from mwnav.ordering.local_search import apply_move, best_head_move, polish_head
 from mwnav.ordering.planner import OrderingPlanner
 from mwnav.ordering.problem import path_cost
 
@@ -33,10 +31,10 @@ def test_head_moves_change_the_cost_by_what_they_claim():
         m = int(rng.integers(4, 12))
         matrix = rng.random((m, m)) * 10  # asymmetric: reversed stretches cost differently
         seq = [0, *rng.permutation(np.arange(1, m - 1)).tolist(), m - 1]
-        delta, move = _best_head_move(matrix, np.asarray(seq), 3)
+        delta, move = best_head_move(matrix, np.asarray(seq), 3)
         if not move:
             continue
-        after = _apply(np.asarray(seq), move).tolist()
+        after = apply_move(np.asarray(seq), move).tolist()
         assert sorted(after) == list(range(m)) and after[0] == 0 and after[-1] == m - 1
         assert path_cost(matrix, after) - path_cost(matrix, seq) == pytest.approx(delta)
         assert delta < 0
@@ -57,19 +55,18 @@ def test_polish_head_never_makes_a_path_worse_and_handles_inf():
 
 
 @pytest.mark.parametrize("cost", ["euclidean", "manhattan"])
-def test_replans_reuse_the_tour_and_stay_within_one_percent_of_a_fresh_search(cost, monkeypatch):
+def test_replans_reuse_the_tour_and_stay_within_one_percent_of_a_fresh_search(cost):
     # fast-tsp's search is bounded by wall-clock time: a longer budget for the planner's first
     # tour and for the fresh ones, so that a loaded machine does not decide the comparison
     config = HeuristicConfig(seconds=0.05)
-    monkeypatch.setattr(planner_module, "search", partial(planner_module.search, config=config))
     rng = np.random.default_rng(["euclidean", "manhattan"].index(cost))
     worst = 0.0
     for _ in range(2):
         every = _cells(rng, 32)
         remaining, goal, start = every[:30], every[30], every[31]
-        planner = OrderingPlanner(method="heuristic")
+        planner = OrderingPlanner(method="heuristic", heuristic=config)
         calls = 0
-        while len(remaining) > o.heuristic.__globals__["EXACT_BELOW"]:
+        while len(remaining) > EXACT_BELOW:
             order = planner.next_order(start, remaining, goal, cost)
             calls += 1
             assert sorted(order[:-1]) == sorted(remaining) and order[-1] == goal
@@ -145,3 +142,8 @@ def test_the_benchmark_row_reports_reuses_and_gaps():
     fresh_ms, ours_ms, worst, mean, builds, reuses = measure_heuristic_replans(16, seed=0)
     assert (builds, reuses) == (1, 4) and fresh_ms > 0 and ours_ms > 0
     assert mean <= worst <= 1.0
+
+
+def test_the_planners_heuristic_settings_are_checked():
+    with pytest.raises(TypeError, match="heuristic must be a HeuristicConfig, got 0.05"):
+        OrderingPlanner(heuristic=0.05)

@@ -6,11 +6,14 @@ import numpy as np
 import pytest
 
 from mwnav.course import run_check
-from mwnav.course.lesson07 import _accuracy, _percentile
+from mwnav.course.lesson07 import reference_accuracy, reference_percentile
 
 
 def test_the_references_pass_every_case():
-    for exercise_id, answer in (("07.accuracy", _accuracy), ("07.percentile", _percentile)):
+    for exercise_id, answer in (
+        ("07.accuracy", reference_accuracy),
+        ("07.percentile", reference_percentile),
+    ):
         result = run_check(exercise_id, answer)
         assert result.score == result.max and not result.feedback
 

@@ -7,12 +7,12 @@ import math
 import pytest
 
 from mwnav.course import run_check
-from mwnav.course.lesson08 import _nees, _position_std
+from mwnav.course.lesson08 import reference_nees, reference_position_std
 
 
 def test_references_pass():
-    assert run_check("08.position_std", _position_std).passed
-    assert run_check("08.nees", _nees).passed
+    assert run_check("08.position_std", reference_position_std).passed
+    assert run_check("08.nees", reference_nees).passed
 
 
 def _smaller_axis(cov):

@@ -8,7 +8,6 @@ import networkx as nx
 import numpy as np
 import pytest
 
-import mwnav.mapping.known_map as mapping
 from mwnav.mapping import KnownMap, MapConfig, NoPath
 from mwnav.world import GridWorld
 
@@ -214,15 +213,7 @@ def test_path_cost_values_and_inf():
     assert cost((4, 4), (1, 1)) == 6.0
 
 
-def test_path_cost_is_cached_per_version(monkeypatch):
-    calls = []
-    real = mapping.hop_distances
-
-    def counting(adjacency, sources):
-        calls.append(sources)
-        return real(adjacency, sources)
-
-    monkeypatch.setattr(mapping, "hop_distances", counting)
+def test_path_cost_is_cached_per_version():
     m = KnownMap(10)
     cost = m.path_cost()
     cells = [(0, 0), (9, 9), (4, 4), (2, 7)]
@@ -230,14 +221,14 @@ def test_path_cost_is_cached_per_version(monkeypatch):
         for a in cells:
             for b in cells:
                 cost(a, b)
-    assert len(calls) <= len(cells)  # one search per source, not one per call
-    n_before = len(calls)
+    assert 0 < m.path_searches <= len(cells)  # one search per source, not one per call
+    n_before = m.path_searches
     m.is_reachable((0, 0), (9, 9))
-    assert len(calls) == n_before
+    assert m.path_searches == n_before
     m.add_scan(ORIGIN, *face_hits(5), robot_cell=(1, 2))  # version changes
     assert m.version == 1
     assert cost((0, 0), (9, 9)) == 18.0
-    assert len(calls) == n_before + 1  # recomputed once after the change
+    assert m.path_searches == n_before + 1  # recomputed once after the change
 
 
 def test_config_and_constructor_validation():
@@ -325,20 +316,20 @@ def test_flat_pass_throughs_evolve_the_same_log_odds_to_the_last_bit(cell_size):
     from mwnav.sim import LidarConfig, SimConfig, Simulator, noise_preset
 
     class Reference(OccupancyGrid):
-        def _pass_throughs(self, ox, oy, dx, dy, r, weight):
+        def pass_throughs(self, ox, oy, dx, dy, r, weight):
             return _pass_throughs_reference(self, ox, oy, dx, dy, r, weight)
 
-        def _count_views(self, ox, oy, flat):  # cell by cell
+        def count_views(self, ox, oy, flat):  # cell by cell
             if not flat.size:
                 return
             counts = np.bincount(flat, minlength=self.size * self.size)
             for cell in np.flatnonzero(counts >= self.config.confirm_hits):
                 i, j = divmod(int(cell), self.size)
-                last = self._view_xy[i, j]
+                last = self.view_xy[i, j]
                 far = np.hypot(ox - last[0], oy - last[1]) >= self.config.confirm_spacing
                 if np.isnan(last[0]) or far:
                     self.views[i, j] += 1
-                    self._view_xy[i, j] = (ox, oy)
+                    self.view_xy[i, j] = (ox, oy)
 
     w = GridWorld.random(5, size=20, n_obstacles=(100, 130), n_waypoints=3)
     world = GridWorld(w.size, w.start, w.goal, w.waypoints, w.obstacles, cell_size=cell_size)
@@ -370,12 +361,12 @@ def test_flat_pass_throughs_evolve_the_same_log_odds_to_the_last_bit(cell_size):
         dx, dy = hx[finite] - x, hy[finite] - y
         r = np.hypot(dx, dy)
         for weight in (None, np.linspace(0.1, 1.0, r.size)):
-            a = maps[0]._pass_throughs(x, y, dx, dy, r, weight)
+            a = maps[0].pass_throughs(x, y, dx, dy, r, weight)
             b = _pass_throughs_reference(maps[0], x, y, dx, dy, r, weight)
             assert np.array_equal(a.view(np.int64), b.view(np.int64)), f"scan {k}"
         a, b = (m.log_odds for m in maps)
         assert np.array_equal(a.view(np.int64), b.view(np.int64)), f"scan {k}"
         assert np.array_equal(maps[0].views, maps[1].views), f"scan {k}"
-        assert np.array_equal(maps[0]._view_xy, maps[1]._view_xy, equal_nan=True), f"scan {k}"
+        assert np.array_equal(maps[0].view_xy, maps[1].view_xy, equal_nan=True), f"scan {k}"
     assert np.count_nonzero(maps[0].log_odds < 0) > 20 and np.count_nonzero(maps[0].hits) > 20
     assert maps[0].views.max() >= 2  # cells seen well from several places

@@ -205,11 +205,11 @@ def test_adaptive_panel_names_runs_that_differ_only_in_q_apart():
     features = mwnav.Features(False, True, False)
     config = mwnav.MPCConfig()
     other = mwnav.MPCConfig(Q=(config.Q[0], config.Q[1], 2 * config.Q[2]))
-    from mwnav.viz.panels_control import _run_name
+    from mwnav.viz.panels_control import run_name
 
-    assert _run_name(features, config) != _run_name(features, other)
-    assert _run_name(mwnav.Features(False, False, False), config).startswith("no features, Q ")
-    assert _run_name(mwnav.Features(), other) == "AR+TC+AW"  # adaptive: Q and R are unused
+    assert run_name(features, config) != run_name(features, other)
+    assert run_name(mwnav.Features(False, False, False), config).startswith("no features, Q ")
+    assert run_name(mwnav.Features(), other) == "AR+TC+AW"  # adaptive: Q and R are unused
 
 
 @pytest.mark.slow

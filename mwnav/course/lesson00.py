@@ -13,11 +13,11 @@ from mwnav.course.exercise import Exercise
 __all__ = ["ADD"]
 
 
-def _add(a: float, b: float) -> float:
+def reference_add(a: float, b: float) -> float:
     return a + b
 
 
-ADD = Exercise("00.add", "adding two numbers", points=2, reference=_add)
+ADD = Exercise("00.add", "adding two numbers", points=2, reference=reference_add)
 
 
 @ADD.case

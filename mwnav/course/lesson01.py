@@ -25,7 +25,7 @@ __all__ = ["BLOCKED_AFTER", "LOG_ODDS_UPDATE", "RAY_SAMPLES"]
 
 
 # --- 01.log_odds_update ------------------------------------------------------------------------
-def _log_odds_update(L, hits, passes, config: MapConfig):
+def reference_log_odds_update(L, hits, passes, config: MapConfig):
     """mwnav's update (the two lines of ``OccupancyGrid.integrate``), element by element."""
     change = config.l_hit * np.asarray(hits, float) - config.l_free * np.asarray(passes, float)
     delta = np.clip(change, -config.scan_cap, config.scan_cap)
@@ -37,7 +37,7 @@ LOG_ODDS_UPDATE = Exercise(
     "01.log_odds_update",
     "a cell's log-odds after one scan",
     points=2,
-    reference=_log_odds_update,
+    reference=reference_log_odds_update,
 )
 
 # Wrong answers students write, each with the sentence that says where to look.
@@ -72,7 +72,7 @@ _LOG_ODDS_MISTAKES = (
 
 def _compare_log_odds(update, what, L, hits, passes, config) -> str | None:
     got = update(L, hits, passes, config)
-    want = _log_odds_update(L, hits, passes, config)
+    want = reference_log_odds_update(L, hits, passes, config)
     try:
         got_a = np.asarray(got, dtype=float)
     except (TypeError, ValueError):
@@ -146,19 +146,19 @@ def paper_rule(update):
 
 
 # --- 01.ray_samples ----------------------------------------------------------------------------
-def _ray_samples(origin, hit, size: int, cell_size: float, hit_push: float) -> np.ndarray:
-    """mwnav's pass-through samples (``OccupancyGrid._pass_throughs``) of one ray of weight 1."""
+def reference_ray_samples(origin, hit, size: int, cell_size: float, hit_push: float) -> np.ndarray:
+    """mwnav's pass-through samples (``OccupancyGrid.pass_throughs``) of one ray of weight 1."""
     grid = OccupancyGrid(size, cell_size, MapConfig(hit_push=hit_push))
     ox, oy = (float(v) for v in origin)
     dx, dy = np.array([float(hit[0]) - ox]), np.array([float(hit[1]) - oy])
-    return grid._pass_throughs(ox, oy, dx, dy, np.hypot(dx, dy), None)
+    return grid.pass_throughs(ox, oy, dx, dy, np.hypot(dx, dy), None)
 
 
 RAY_SAMPLES = Exercise(
     "01.ray_samples",
     "the cells a ray crosses, sampled",
     points=3,
-    reference=_ray_samples,
+    reference=reference_ray_samples,
 )
 
 
@@ -178,7 +178,7 @@ def _in_hit_cell(counts: np.ndarray, hit, cell_size: float) -> float:
 def _compare_rays(ray_samples, what: str, rays, size: int, cell_size: float, hit_push: float):
     for origin, hit in rays:
         got = ray_samples(origin, hit, size, cell_size, hit_push)
-        want = _ray_samples(origin, hit, size, cell_size, hit_push)
+        want = reference_ray_samples(origin, hit, size, cell_size, hit_push)
         try:
             got_a = np.asarray(got, dtype=float)
         except (TypeError, ValueError):
@@ -276,7 +276,9 @@ def short_rays(ray_samples):
 
 
 # --- 01.blocked_after --------------------------------------------------------------------------
-def _blocked_after(L: float, was_blocked: bool, protected: bool, config: MapConfig) -> bool:
+def reference_blocked_after(
+    L: float, was_blocked: bool, protected: bool, config: MapConfig
+) -> bool:
     """mwnav's decision: a 2 x 2 ``KnownMap`` with cell (0, 0) in that state, after a scan."""
     m = KnownMap(2, config=config)
     if was_blocked:
@@ -291,14 +293,14 @@ BLOCKED_AFTER = Exercise(
     "01.blocked_after",
     "a cell's blocked/free decision from its evidence",
     points=2,
-    reference=_blocked_after,
+    reference=reference_blocked_after,
 )
 
 
 def _compare_decisions(blocked_after, what: str, rows, config: MapConfig) -> str | None:
     for L, was, protected in rows:
         got = blocked_after(L, was, protected, config)
-        want = _blocked_after(L, was, protected, config)
+        want = reference_blocked_after(L, was, protected, config)
         if not isinstance(got, bool | np.bool_):
             return f"{what}: return True or False, yours returned {got!r}."
         if bool(got) == want:

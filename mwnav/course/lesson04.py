@@ -287,7 +287,7 @@ def defects_one_stage(defects):
 # -- 04.shift ----------------------------------------------------------------------------------
 
 
-def _shift(u, x, pose):
+def reference_shift(u, x, pose):
     """The warm start of :class:`mwnav.mpc.MPC` for multiple shooting, as (controls, states)."""
     u, x, pose = (np.asarray(a, dtype=float) for a in (u, x, pose))
     u_guess = np.vstack([u[1:], u[-1:]])
@@ -297,7 +297,9 @@ def _shift(u, x, pose):
     return u_guess, x_guess
 
 
-SHIFT = Exercise("04.shift", "the warm start: the last plan shifted", points=2, reference=_shift)
+SHIFT = Exercise(
+    "04.shift", "the warm start: the last plan shifted", points=2, reference=reference_shift
+)
 
 
 def _plan(seed: int, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -317,7 +319,7 @@ def _shift_feedback(shift, u: np.ndarray, x: np.ndarray, pose: np.ndarray, what:
     gx, why_x = _as_array(result[1], (n + 1, 3), "x_guess")
     if gu is None or gx is None:
         return f"on {what}, your shift {why_u or why_x}."
-    want_u, want_x = _shift(u, x, pose)
+    want_u, want_x = reference_shift(u, x, pose)
     if not np.allclose(gu, want_u, atol=1e-9, rtol=1e-9):
         row = int(np.argmax(np.abs(gu - want_u).max(axis=1)))
         return (

@@ -37,7 +37,7 @@ CROSS_TRACK_ERROR = Exercise(
 )
 
 
-def _line_distance(point: np.ndarray, poly: np.ndarray) -> float:
+def line_distance(point: np.ndarray, poly: np.ndarray) -> float:
     """The distance to the segments' infinite lines (no clipping): a common mistake."""
     a, b = poly[:-1], poly[1:]
     ab = b - a
@@ -60,7 +60,7 @@ def _cte_feedback(cte, point, poly, what: str) -> str | None:
             "that is the distance to the nearest vertex; the cross-track error measures to the "
             "segments between them"
         )
-    elif len(poly) > 1 and close(got, _line_distance(point, poly), tol=1e-9):
+    elif len(poly) > 1 and close(got, line_distance(point, poly), tol=1e-9):
         hint = (
             "that is the distance to the segment's infinite line: clip the projection parameter "
             "to [0, 1] so the closest point stays on the segment"
@@ -116,7 +116,9 @@ def cte_single_point(cte):
 # -- 05.next_mode ------------------------------------------------------------------------------
 
 
-def _next_mode(mode: str, turning: float, yaw_error: float, schedule: WeightSchedule) -> str:
+def reference_next_mode(
+    mode: str, turning: float, yaw_error: float, schedule: WeightSchedule
+) -> str:
     """What :class:`AdaptiveWeights` switches to from ``mode`` (an adapter over its update)."""
     weights = AdaptiveWeights(schedule)
     weights.mode = mode
@@ -126,7 +128,10 @@ def _next_mode(mode: str, turning: float, yaw_error: float, schedule: WeightSche
 
 
 NEXT_MODE = Exercise(
-    "05.next_mode", "the adaptive weight rule, with hysteresis", points=3, reference=_next_mode
+    "05.next_mode",
+    "the adaptive weight rule, with hysteresis",
+    points=3,
+    reference=reference_next_mode,
 )
 
 _SCHEDULES = (
@@ -143,7 +148,7 @@ def _describe(s: WeightSchedule) -> str:
 
 def _mode_feedback(next_mode, mode, turning, yaw_error, schedule) -> str | None:
     got = next_mode(mode, turning, yaw_error, schedule)
-    want = _next_mode(mode, turning, yaw_error, schedule)
+    want = reference_next_mode(mode, turning, yaw_error, schedule)
     if got == want:
         return None
     if got not in MODES:

@@ -162,7 +162,7 @@ def strategy_asymmetric(strategy):
 # -- 06.ekf_predict ----------------------------------------------------------------------------
 
 
-def _ekf_predict(x, P, v, w, dt, sv, sw):
+def reference_ekf_predict(x, P, v, w, dt, sv, sw):
     x, P = np.asarray(x, dtype=float), np.asarray(P, dtype=float)
     mid = x[2] + 0.5 * w * dt
     c, s = math.cos(mid), math.sin(mid)
@@ -173,11 +173,14 @@ def _ekf_predict(x, P, v, w, dt, sv, sw):
 
 
 EKF_PREDICT = Exercise(
-    "06.ekf_predict", "the EKF's prediction with odometry", points=3, reference=_ekf_predict
+    "06.ekf_predict",
+    "the EKF's prediction with odometry",
+    points=3,
+    reference=reference_ekf_predict,
 )
 
 
-def _random_belief(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def random_belief(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     x = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-np.pi, np.pi)])
     a = rng.normal(0, 0.2, (3, 3))
     return x, a @ a.T + 0.01 * np.eye(3)
@@ -200,7 +203,7 @@ def _predict_feedback(ekf_predict, x, P, v, w, dt, sv, sw) -> str | None:
     got = _pair(ekf_predict(x.copy(), P.copy(), v, w, dt, sv, sw), "your ekf_predict")
     if isinstance(got, str):
         return got + "."
-    (gx, gP), (wx, wP) = got, _ekf_predict(x, P, v, w, dt, sv, sw)
+    (gx, gP), (wx, wP) = got, reference_ekf_predict(x, P, v, w, dt, sv, sw)
     if not np.allclose(gx[:2], wx[:2], atol=1e-9, rtol=1e-9):
         hint = "move by v dt along the tick's middle yaw, yaw + w dt / 2"
         start = np.array([x[0] + v * dt * math.cos(x[2]), x[1] + v * dt * math.sin(x[2])])
@@ -233,7 +236,7 @@ def predict_random(ekf_predict):
     """random beliefs and odometry"""
     rng = np.random.default_rng(64)
     for _ in range(5):
-        x, P = _random_belief(rng)
+        x, P = random_belief(rng)
         v, w = rng.uniform(-0.2, 1.0), rng.uniform(-2, 2)
         verdict = _predict_feedback(ekf_predict, x, P, v, w, 0.15, 0.02, 0.05)
         if verdict:
@@ -261,7 +264,7 @@ def predict_at_rest(ekf_predict):
 # -- 06.gps_update -----------------------------------------------------------------------------
 
 
-def _gps_update(x, P, z, std, gate):
+def reference_gps_update(x, P, z, std, gate):
     x, P, z = (np.asarray(a, dtype=float) for a in (x, P, z))
     H = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     R = std**2 * np.eye(2)
@@ -277,7 +280,7 @@ def _gps_update(x, P, z, std, gate):
 
 
 GPS_UPDATE = Exercise(
-    "06.gps_update", "the EKF's GPS update with its gate", points=3, reference=_gps_update
+    "06.gps_update", "the EKF's GPS update with its gate", points=3, reference=reference_gps_update
 )
 
 
@@ -290,7 +293,7 @@ def _update_feedback(gps_update, x, P, z, std, gate, what) -> str | None:
     if isinstance(got, str):
         return f"on {what}, {got}."
     (gx, gP), used = got, result[2]
-    wx, wP, wused = _gps_update(x, P, z, std, gate)
+    wx, wP, wused = reference_gps_update(x, P, z, std, gate)
     y = z - x[:2]
     d2 = float(y @ np.linalg.solve(P[:2, :2] + std**2 * np.eye(2), y))
     if bool(used) != wused:
@@ -322,7 +325,7 @@ def update_random(gps_update):
     """random beliefs and readings"""
     rng = np.random.default_rng(65)
     for _ in range(5):
-        x, P = _random_belief(rng)
+        x, P = random_belief(rng)
         z = x[:2] + rng.normal(0, 0.1, 2)
         verdict = _update_feedback(gps_update, x, P, z, 0.05, 13.8, f"a reading z={_vec(z)}")
         if verdict:

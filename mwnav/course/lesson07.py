@@ -16,21 +16,21 @@ from mwnav.course.exercise import Exercise, close
 __all__ = ["ACCURACY", "PERCENTILE"]
 
 
-def _accuracy(costs, optimum) -> float:
+def reference_accuracy(costs, optimum) -> float:
     costs, optimum = np.asarray(costs, dtype=float), np.asarray(optimum, dtype=float)
     return 100.0 * float(np.mean(np.abs(costs - optimum) <= 1e-9))
 
 
-def _percentile(value, samples) -> float:
+def reference_percentile(value, samples) -> float:
     samples = np.asarray(samples, dtype=float)
     below, tied = np.mean(samples < value), np.mean(np.isclose(samples, value))
     return 100.0 * float(below + tied / 2)
 
 
 ACCURACY = Exercise("07.accuracy", "a Table II accuracy from raw runs", points=2,
-                    reference=_accuracy)  # fmt: skip
+                    reference=reference_accuracy)  # fmt: skip
 PERCENTILE = Exercise("07.percentile", "where the paper's value falls", points=2,
-                      reference=_percentile)  # fmt: skip
+                      reference=reference_percentile)  # fmt: skip
 
 
 @ACCURACY.case

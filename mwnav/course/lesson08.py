@@ -14,13 +14,13 @@ from mwnav.course.exercise import Exercise, close
 __all__ = ["NEES", "POSITION_STD"]
 
 
-def _position_std(cov) -> float:
+def reference_position_std(cov) -> float:
     a, b, d = float(cov[0][0]), float(cov[0][1]), float(cov[1][1])
     top = 0.5 * (a + d) + math.sqrt(0.25 * (a - d) ** 2 + b * b)
     return math.sqrt(max(top, 0.0))
 
 
-def _nees(error, cov) -> float:
+def reference_nees(error, cov) -> float:
     ex, ey = float(error[0]), float(error[1])
     a, b, d = float(cov[0][0]), float(cov[0][1]), float(cov[1][1])
     det = a * d - b * b
@@ -31,7 +31,7 @@ POSITION_STD = Exercise(
     "08.position_std",
     "the std in the most uncertain direction of a 2x2 covariance",
     points=2,
-    reference=_position_std,
+    reference=reference_position_std,
 )
 
 
@@ -79,7 +79,7 @@ NEES = Exercise(
     "08.nees",
     "the normalised estimation error squared of a position error",
     points=2,
-    reference=_nees,
+    reference=reference_nees,
 )
 
 

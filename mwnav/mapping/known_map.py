@@ -59,6 +59,8 @@ class KnownMap:
     ----------
     graph : networkx.Graph
         Nodes are the free cells ``(i, j)``; edges join 4-neighbours.
+    path_searches : int
+        Breadth-first searches :meth:`path_cost` has run (one per source cell and map version).
     size, cell_size, config
         As given.
 
@@ -107,6 +109,7 @@ class KnownMap:
         self._never = np.zeros((self.size, self.size), dtype=bool)  # protected or visited
         self._blocked_set: frozenset[Cell] = frozenset()
         self.version = 0
+        self.path_searches = 0
         self._dist_cache: dict = {}  # see _searches
         self._cache_version = -1
         self.protect(protected)
@@ -372,6 +375,7 @@ class KnownMap:
             if "adjacency" not in searches:
                 searches["adjacency"] = free_adjacency(self._blocked)
             hops = hop_distances(searches["adjacency"], [a[0] * self.size + a[1]])
+            self.path_searches += 1
             searches[a] = hops = hops.reshape(self.size, self.size)
         return float(hops[b]) * self.cell_size  # inf stays inf
 

@@ -208,7 +208,7 @@ class OccupancyGrid:
         self.log_odds = np.zeros(shape)
         self.hits = np.zeros(shape, dtype=np.int64)  # every hit point ever, for the lessons
         self.views = np.zeros(shape, dtype=np.int64)
-        self._view_xy = np.full((*shape, 2), np.nan)
+        self.view_xy = np.full((*shape, 2), np.nan)  # where each cell's last view was taken
         self.dropped = 0
 
     def integrate(
@@ -258,7 +258,7 @@ class OccupancyGrid:
         if cfg.l_free == 0:  # the paper's rule: hits only (no rays to walk)
             delta = cfg.l_hit * scan_hits
         else:
-            scan_free = self._pass_throughs(
+            scan_free = self.pass_throughs(
                 ox, oy, dx[usable], dy[usable], r[usable], None if unit else weight[usable]
             )
             delta = cfg.l_hit * scan_hits - cfg.l_free * scan_free
@@ -266,7 +266,7 @@ class OccupancyGrid:
         self.log_odds += delta
         np.clip(self.log_odds, cfg.l_min, cfg.l_max, out=self.log_odds)
         close = counted & (r <= cfg.confirm_range) & (weight >= 0.5)
-        self._count_views(ox, oy, i[close] * self.size + j[close])
+        self.count_views(ox, oy, i[close] * self.size + j[close])
 
     def _hit_cells(
         self, hx: np.ndarray, hy: np.ndarray, dx: np.ndarray, dy: np.ndarray, error: np.ndarray
@@ -290,7 +290,7 @@ class OccupancyGrid:
         j = np.where(ok, j, 0).astype(np.intp)
         return i, j, ok
 
-    def _pass_throughs(
+    def pass_throughs(
         self,
         ox: float,
         oy: float,
@@ -346,7 +346,10 @@ class OccupancyGrid:
             return np.bincount(flat, minlength=n).astype(float).reshape(size, -1)
         return np.bincount(flat, weights=w, minlength=n).reshape(size, -1)
 
-    def _count_views(self, ox: float, oy: float, flat: np.ndarray) -> None:
+    def count_views(self, ox: float, oy: float, flat: np.ndarray) -> None:
+        """One more view of each cell hit at least ``confirm_hits`` times among ``flat`` (flat
+        cell indices of one scan's close, confident hits, seen from ``(ox, oy)``), unless its
+        last view (:attr:`view_xy`) was taken less than ``confirm_spacing`` away."""
         cfg = self.config
         if not flat.size:
             return
@@ -357,7 +360,7 @@ class OccupancyGrid:
         if not seen.size:
             return
         # By flat cell index, on flat views of the (contiguous) arrays: no (i, j) pairs needed.
-        view_xy = self._view_xy.reshape(-1, 2)
+        view_xy = self.view_xy.reshape(-1, 2)
         last = view_xy[seen]
         new = np.isnan(last[:, 0]) | (
             np.hypot(ox - last[:, 0], oy - last[:, 1]) >= cfg.confirm_spacing
@@ -370,9 +373,9 @@ class OccupancyGrid:
         """Clear the evidence of the cells in the boolean mask (protected or visited cells)."""
         self.log_odds[cells] = np.minimum(self.log_odds[cells], 0.0)
         self.views[cells] = 0
-        self._view_xy[cells] = np.nan
+        self.view_xy[cells] = np.nan
 
     def reset_views(self, i: int, j: int) -> None:
         """A cleared cell starts its confirmation record again."""
         self.views[i, j] = 0
-        self._view_xy[i, j] = np.nan
+        self.view_xy[i, j] = np.nan

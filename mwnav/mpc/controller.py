@@ -243,16 +243,19 @@ class MPC:
             raise ValueError(f"weights must be non-negative, got {p[-NW:].tolist()}")
         return p
 
-    def _pack(self, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+    def pack(self, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """The solver's decision vector of a plan: controls ``u`` (N, 2) and states ``x``
+        (N + 1, 3), interleaved per stage (multiple shooting) or the controls alone (single)."""
         if self.config.shooting == "single":
             return u.ravel()
         return np.concatenate([np.hstack([x[:-1], u]).ravel(), x[-1]])
 
-    def _guess(self, x0: np.ndarray) -> tuple[np.ndarray, bool]:
-        """Decision-vector guess: the last plan shifted by one stage, or rest at x0 (cold)."""
+    def warm_guess(self, x0: np.ndarray) -> tuple[np.ndarray, bool]:
+        """The decision vector the next solve from ``x0`` starts at, and whether it is cold:
+        the last plan shifted by one stage (:meth:`pack`), or rest at ``x0``."""
         N, z = self.horizon, self._z
         if z is None or not self.config.warm_start:
-            return self._pack(np.zeros((N, NU)), np.tile(x0, (N + 1, 1))), True
+            return self.pack(np.zeros((N, NU)), np.tile(x0, (N + 1, 1))), True
         if self.config.shooting == "single":
             return np.concatenate([z[NU:], z[-NU:]]), False
         stage = NX + NU  # z = [x0, u0, x1, u1, ..., xN]: drop a stage, repeat the last
@@ -311,7 +314,7 @@ class MPC:
         if self.config.stage_weights or stage_weights is not None:
             p = self._staged(p, stage_weights)
         x0 = p[:NX]
-        guess, cold = self._guess(x0)
+        guess, cold = self.warm_guess(x0)
         start = time.perf_counter()
         try:
             z, success, status, iterations = self._call(guess, p, cold)
@@ -334,5 +337,5 @@ class MPC:
         else:
             u, x = np.zeros((N, NU)), np.tile(x0, (N + 1, 1))
         self._plan = (u, x)
-        self._z = z if success else self._pack(u, x)
+        self._z = z if success else self.pack(u, x)
         return MPCSolution(u, x, bool(success), status, int(iterations), solve_time)

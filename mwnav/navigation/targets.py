@@ -86,7 +86,7 @@ class TargetPlanner:
     # --- the tick's planning step ---------------------------------------------------------
     def update(self, robot_cell: Cell, pose: np.ndarray, t: float, change: MapUpdate) -> bool:
         """Mark reached targets and replan when needed; True when a new path was planned."""
-        reached = self._check_reached(pose)
+        reached = self.check_reached(pose)
         if self.done:
             return False
         why = None
@@ -127,7 +127,7 @@ class TargetPlanner:
         self.done, self.path, self._look_until = True, None, None
 
     # --- pieces -------------------------------------------------------------------------
-    def _check_reached(self, pose: np.ndarray) -> bool:
+    def check_reached(self, pose: np.ndarray) -> bool:
         """Mark every remaining waypoint (the goal only when it is the last) within tolerance."""
         reached = False
         tol = self.config.reach_tolerance

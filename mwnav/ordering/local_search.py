@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-__all__ = ["improve", "polish_head"]
+__all__ = ["apply_move", "best_head_move", "improve", "polish_head"]
 
 
 def _finite(matrix: np.ndarray) -> np.ndarray:
@@ -73,7 +73,7 @@ def _best_move(w: np.ndarray, p: np.ndarray, segment: int) -> tuple[float, tuple
     return best, move
 
 
-def _best_head_move(w: np.ndarray, p: np.ndarray, segment: int) -> tuple[float, tuple]:
+def best_head_move(w: np.ndarray, p: np.ndarray, segment: int) -> tuple[float, tuple]:
     """The most improving move that changes the start's edge, and its change in cost."""
     n = len(p) - 2
     q0, q1 = w[p[0], p], w[p[1], p]  # rows of the start and the first waypoint, path order
@@ -132,14 +132,16 @@ def polish_head(
     p, moves = np.asarray(seq, dtype=np.intp), 0
     limit = len(p) - 2 if max_moves is None else max_moves
     while moves < limit:
-        delta, move = _best_head_move(w, p, segment)
+        delta, move = best_head_move(w, p, segment)
         if not move or delta > -tol:
             break
-        p, moves = _apply(p, move), moves + 1
+        p, moves = apply_move(p, move), moves + 1
     return p.tolist(), moves
 
 
-def _apply(p: np.ndarray, move: tuple) -> np.ndarray:
+def apply_move(p: np.ndarray, move: tuple) -> np.ndarray:
+    """The path ``p`` after ``move``: ``("2opt", i, j)`` reverses positions i..j, ``("or", i,
+    length, k, flip)`` moves the stretch at i (reversed if ``flip``) to just after position k."""
     if move[0] == "2opt":
         _, i, j = move
         p = p.copy()
@@ -158,7 +160,7 @@ def _descend(w: np.ndarray, p: np.ndarray, segment: int, tol: float) -> tuple[np
         delta, move = _best_move(w, p, segment)
         if not move or delta > -tol:
             return p, moves
-        p, moves = _apply(p, move), moves + 1
+        p, moves = apply_move(p, move), moves + 1
 
 
 def _cost(w: np.ndarray, p: np.ndarray) -> float:

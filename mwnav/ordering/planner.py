@@ -33,7 +33,7 @@ from mwnav.interfaces import Cell, as_cell
 from mwnav.ordering import held_karp
 from mwnav.ordering.exact import check_size
 from mwnav.ordering.greedy import greedy_sequence
-from mwnav.ordering.heuristic import EXACT_BELOW, search
+from mwnav.ordering.heuristic import EXACT_BELOW, HeuristicConfig, search
 from mwnav.ordering.local_search import polish_head
 from mwnav.ordering.methods import AUTO_EXACT_MAX, check_method, order_waypoints
 from mwnav.ordering.problem import (
@@ -60,6 +60,8 @@ class OrderingPlanner:
         waypoints remain, and uses the heuristic beyond.
     gamma, rng
         As for :func:`~mwnav.ordering.order_waypoints` (the probabilistic method's).
+    heuristic : HeuristicConfig, optional
+        How long the heuristic's fresh searches look (default ``HeuristicConfig()``).
 
     Attributes
     ----------
@@ -86,8 +88,13 @@ class OrderingPlanner:
         method: str = "auto",
         gamma: float = 2.0,
         rng: np.random.Generator | int | None = None,
+        heuristic: HeuristicConfig | None = None,
     ) -> None:
+        heuristic = HeuristicConfig() if heuristic is None else heuristic
+        if not isinstance(heuristic, HeuristicConfig):
+            raise TypeError(f"heuristic must be a HeuristicConfig, got {heuristic!r}")
         self.method = check_method(method)
+        self.heuristic = heuristic
         self.gamma = check_gamma(gamma)
         self.rng = rng
         self.builds = self.reuses = 0
@@ -186,7 +193,7 @@ class OrderingPlanner:
             if path_cost(matrix, seq) > path_cost(matrix, greedy_sequence(matrix)):
                 seq = None
         if seq is None:
-            seq, _ = search(matrix, rng=self.rng)
+            seq, _ = search(matrix, config=self.heuristic, rng=self.rng)
             self.builds += 1
         else:
             self.reuses += 1

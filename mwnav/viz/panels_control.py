@@ -33,6 +33,7 @@ __all__ = [
     "ShootingPanel",
     "ShootingStats",
     "adaptive_panel",
+    "run_name",
     "shooting_panel",
     "track",
 ]
@@ -170,7 +171,7 @@ def shooting_panel(path, *, pose=None, config: MPCConfig | None = None, ticks: i
 
 
 # --- 05 and 06: closed-loop runs (on an explicit Run button only) --------------------------------
-def _run_name(features: Features, config: MPCConfig) -> str:
+def run_name(features: Features, config: MPCConfig) -> str:
     """What a run was: its switches in words, and its fixed weights when they were used.
 
     Two runs that differ only in Q or R get different names; "no features" cannot be misread as
@@ -276,7 +277,7 @@ class AdaptivePanel(Panel):
                     label="A* plans (the first on the empty map)" if k == 0 else None)  # fmt: skip
         styles = [("current", "#1f4fe0"), ("previous", "#d62020")][: len(self.runs)][::-1]
         for (res, features, cfg), (gid, colour) in zip(self.runs, styles, strict=True):
-            label = f"{gid} run: {_run_name(features, cfg)}; CTE {res.metrics.cte_rms:.3f} m"
+            label = f"{gid} run: {run_name(features, cfg)}; CTE {res.metrics.cte_rms:.3f} m"
             ax.plot(res.trajectory.x, res.trajectory.y, "-", color=colour, lw=2, gid=gid,
                     label=label)  # fmt: skip
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1))
