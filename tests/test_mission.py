@@ -2,7 +2,7 @@
 and ``mwnav run`` on good and bad input."""
 
 import json
-import os
+import runpy
 from pathlib import Path
 
 import numpy as np
@@ -13,34 +13,46 @@ from mwnav.cli.main import main as cli_main
 from mwnav.events import EventKind
 from mwnav.mission import MissionConfig, MissionResult, simulate
 
-REFERENCE = Path(__file__).parent / "data" / "regression_mission.npz"
+DATA = Path(__file__).parent / "data"
+SPEC = json.loads((DATA / "regression_mission.json").read_text())  # the world and the run
+REFERENCE = DATA / "regression_mission.npz"
 FIELDS = ("t", "x", "y", "yaw", "v", "w")
 
 
 def _regression_world() -> GridWorld:
     # Small and fixed: two waypoints around an L of obstacles, so the run has turns, a discovery
     # and a replan, and finishes in a few hundred ticks.
-    obstacles = [(1, 1), (2, 1), (3, 1), (3, 2), (1, 3)]
-    return GridWorld(5, (0, 0), (4, 4), [(4, 0), (2, 2)], obstacles)
+    return GridWorld.from_json(json.dumps(SPEC["world"]))
 
 
 @pytest.fixture(scope="module")
 def regression_run() -> MissionResult:
-    return simulate(_regression_world(), max_time=120.0)
+    return simulate(_regression_world(), **SPEC["simulate"])
 
 
 def test_closed_loop_matches_the_stored_reference_trajectory(regression_run):
     """Tolerance: 2 cm and 0.02 rad pointwise. IPOPT's iterates differ in the last bits across BLAS
     builds; over a closed loop those differences stay far below a centimetre unless the behaviour
-    changed (a different path, a different turn), which moves the robot by decimetres."""
+    changed (a different path, a different turn), which moves the robot by decimetres.
+
+    The stored trajectory is only read here: ``python scripts/regenerate_golden.py`` runs the
+    mission of ``tests/data/regression_mission.json`` and rewrites it, when a change of
+    behaviour is meant."""
     traj = regression_run.trajectory
-    if os.environ.get("MWNAV_REGENERATE"):
-        REFERENCE.parent.mkdir(exist_ok=True)
-        np.savez_compressed(REFERENCE, **{k: getattr(traj, k) for k in FIELDS})
     ref = np.load(REFERENCE)
     assert len(traj.t) == len(ref["t"]), "the mission took a different number of ticks"
     for k, tol in zip(FIELDS, (1e-9, 0.02, 0.02, 0.02, 0.02, 0.05), strict=True):
         np.testing.assert_allclose(getattr(traj, k), ref[k], atol=tol, err_msg=k)
+
+
+def test_the_regeneration_script_writes_what_the_test_compares(regression_run, tmp_path, capsys):
+    script = runpy.run_path(str(Path(__file__).parents[1] / "scripts" / "regenerate_golden.py"))
+    out = tmp_path / "golden.npz"
+    assert script["main"](["--out", str(out)]) == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    written = np.load(out)
+    for k in FIELDS:  # the same mission as the fixture's, in the same process: the same floats
+        np.testing.assert_allclose(written[k], getattr(regression_run.trajectory, k), atol=1e-9)
 
 
 def test_regression_mission_succeeds_with_its_events(regression_run):
