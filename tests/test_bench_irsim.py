@@ -8,7 +8,7 @@ import pytest
 
 from mwnav.benchmarks import irsim as bench
 
-pytest.importorskip("irsim")
+pytest.importorskip("irsim", reason="ir-sim is missing: pip install -e '.[bench]'")
 
 
 def test_irsim_scans_the_same_world_to_the_same_ranges(capsys):

@@ -41,6 +41,19 @@ LOCAL = re.compile(r"^(file|data|blob|about):")
 CHROMIUM_ARGS = [*headless_chromium.LAUNCH_ARGS, headless_chromium.NO_NAMES]
 
 
+# What building the site needs beside mwnav: the [book] extra. Without it the site's tests
+# skip, naming the module and the install; the pieces below that need none of it still run.
+SITE_MODULES = ("sphinx", "myst_nb", "sphinx_book_theme", "sphinx-mathjax-offline", "nbclient")
+
+
+def needs_book_extra(*modules: str) -> None:
+    """Skip the calling test (or fixture) when a module of the [book] extra is missing."""
+    for module in modules:
+        pytest.importorskip(
+            module, reason=f"{module} is missing: pip install -e '.[book]' (the course site)"
+        )
+
+
 def _load_build_module():
     spec = importlib.util.spec_from_file_location("mwnav_book_build", BUILD_SCRIPT)
     module = importlib.util.module_from_spec(spec)
@@ -195,6 +208,7 @@ def _tiny_repo(root: Path) -> Path:
 
 @pytest.mark.browser
 def test_instructor_site_folds_the_solution_and_the_student_site_has_none(tmp_path):
+    needs_book_extra(*SITE_MODULES)
     repo = _tiny_repo(tmp_path / "repo")
     pages = {}
     for student in (False, True):
@@ -258,6 +272,7 @@ def test_execution_config_names_the_bad_field(field, value, error):
 
 
 def test_conf_serves_mathjax_locally_and_no_widget_scripts():
+    needs_book_extra("sphinx-mathjax-offline")
     conf: dict = {}
     exec(compile((ROOT / "docs/book/conf.py").read_text(), "conf.py", "exec"), conf)
     assert conf["nb_ipywidgets_js"] == {} and conf["nb_execution_mode"] == "off"
@@ -277,6 +292,7 @@ def site(tmp_path_factory) -> Path:
     prebuilt = os.environ.get("MWNAV_BOOK_SITE")
     if prebuilt:
         return Path(prebuilt).resolve()
+    needs_book_extra(*SITE_MODULES)
     out = tmp_path_factory.mktemp("book") / "book"
     # --allow-errors: a failing notebook (the nbval tests report it) shows its traceback on its
     # page, which the first browser test reports, and the site's other checks still run.
@@ -290,10 +306,9 @@ def site(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def browser():
     executable = headless_chromium.executable()
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:  # a set-up error, not a reason to skip: make test installs it
-        pytest.fail("Playwright for Python is missing: pip install -e '.[book]'")
+    needs_book_extra("playwright.sync_api")
+    from playwright.sync_api import sync_playwright
+
     with sync_playwright() as p:
         chromium = p.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
         yield chromium

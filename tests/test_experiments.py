@@ -122,7 +122,9 @@ def test_resume_recomputes_only_missing_and_torn_rows(tmp_path):
 
 @pytest.mark.slow
 def test_dask_local_cluster_equals_serial(tmp_path):
-    distributed = pytest.importorskip("distributed")
+    distributed = pytest.importorskip(
+        "distributed", reason="distributed is missing: pip install -e '.[dask]'"
+    )
     _table2(tmp_path / "serial")
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None

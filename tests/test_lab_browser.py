@@ -121,6 +121,7 @@ def lab(tmp_path_factory):
     """``make lab`` on a free port; yields (base URL, token); shuts everything down after."""
     headless_chromium.executable()  # skips where there is none
     pytest.importorskip("playwright.sync_api", reason="pip install -e '.[test]' installs it")
+    pytest.importorskip("jupyterlab", reason="jupyterlab is missing: pip install -e '.[lab]'")
     if shutil.which("make") is None:
         pytest.skip("make not found: the test starts JupyterLab through `make lab`")
     home = tmp_path_factory.mktemp("lab")
