@@ -322,14 +322,14 @@ class Visit:
         self.context = browser.new_context(viewport={"width": 1200, "height": 900})
         self.remote: list[str] = []
         self.failed: list[str] = []
-        self.context.route(re.compile(r"^(?!(file|data|blob|about):)"), self._abort)
-        self.context.on("requestfailed", self._failed)
+        self.context.route(re.compile(r"^(?!(file|data|blob|about):)"), self.abort_remote)
+        self.context.on("requestfailed", self.record_failure)
 
-    def _abort(self, route) -> None:
+    def abort_remote(self, route) -> None:
         self.remote.append(route.request.url)
         route.abort()
 
-    def _failed(self, request) -> None:
+    def record_failure(self, request) -> None:
         if LOCAL.match(request.url):  # the remote ones are in self.remote already
             self.failed.append(request.url)
 
