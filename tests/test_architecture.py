@@ -196,6 +196,69 @@ def test_the_tests_use_public_names_only():
     assert not found, "give the code a public seam, or test the behaviour from outside"
 
 
+def _module_patches(path: Path) -> list[str]:
+    """Patches of what a module owns: ``monkeypatch.setattr(x, "name", ...)`` where ``x`` is an
+    imported module (mwnav's or a third party's, process-wide either way) or a class or function
+    imported from mwnav (``Tables.__init__``), or a dotted ``"mwnav.x.name"``; and
+    ``mock.patch("mwnav.x.name")``."""
+    modules = {"mwnav"}
+    for node in _import_nodes(path):
+        if isinstance(node, ast.Import):
+            modules.update(alias.asname or alias.name.split(".")[0] for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mwnav"):
+            modules.update(alias.asname or alias.name for alias in node.names)
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if not isinstance(node, ast.Call) or not node.args:
+            continue
+        func, target = ast.unparse(node.func), node.args[0]
+        if not func.endswith(("setattr", "delattr", "patch", "patch.object")):
+            continue
+        if isinstance(target, ast.Constant) and str(target.value).startswith("mwnav"):
+            found.append(str(target.value))
+        elif isinstance(target, ast.Name | ast.Attribute):
+            base = ast.unparse(target)
+            if base.split(".")[0] in modules and len(node.args) >= 2:
+                found.append(f"{base}.{getattr(node.args[1], 'value', '?')}")
+    return found
+
+
+# Tests that still replace what a command or a mission calls (the simulator's mission, the
+# experiment runner), until those have a seam of their own. The list only shrinks: a file that
+# no longer patches must leave it.
+PATCHING_TESTS = {"test_cli_contract.py", "test_mission.py", "test_soak.py"}
+
+
+def test_the_tests_patch_no_module_attribute():
+    tests = Path(__file__).parent
+    found = {p.name: uses for p in sorted(tests.glob("*.py")) if (uses := _module_patches(p))}
+    assert set(found) <= PATCHING_TESTS, {k: v for k, v in found.items() if k not in PATCHING_TESTS}
+    assert set(found) == PATCHING_TESTS, f"remove {sorted(PATCHING_TESTS - set(found))}"
+
+
+@pytest.mark.parametrize(
+    "source",
+    [
+        "import fast_tsp\nmonkeypatch.setattr(fast_tsp, 'find_tour', None)",
+        "import mwnav\nmonkeypatch.setattr(mwnav.mission, 'default_max_time', f)",
+        "from mwnav.ordering import methods\nmonkeypatch.setattr(methods, 'heuristic', f)",
+        "monkeypatch.setattr('mwnav.mission.simulation.simulate', f)",
+        "mock.patch('mwnav.mission.simulate')",
+        "from mwnav.ordering.tables import Tables\nmonkeypatch.setattr(Tables, '__init__', f)",
+    ],
+)
+def test_module_patches_are_found(source, tmp_path):
+    path = tmp_path / "test_x.py"
+    path.write_text(source)
+    assert _module_patches(path)
+
+
+def test_patching_a_tests_own_object_is_no_module_patch(tmp_path):
+    path = tmp_path / "test_x.py"
+    path.write_text("monkeypatch.setattr(planner, 'rng', 3)\nmonkeypatch.setenv('X', '1')\n")
+    assert not _module_patches(path)
+
+
 @pytest.mark.parametrize(
     "source",
     [
