@@ -9,7 +9,8 @@ Every method fixes the start first and the goal last, and returns an
 - ``probabilistic`` (Algorithm 1, errata fixed, :mod:`~mwnav.ordering.probabilistic`): the best
   of ``ceil(n!/gamma)`` distinct random orders (:mod:`~mwnav.ordering.permutations`).
 - ``exact`` (beyond the paper, :mod:`~mwnav.ordering.exact`): Held-Karp dynamic programming
-  (:mod:`~mwnav.ordering.held_karp`), the same optimum as ``best_cost`` in O(2^n n^2).
+  (:mod:`~mwnav.ordering.held_karp`), the same optimum as ``best_cost`` in O(2^n n^2); the
+  recurrence as written in the textbook, for reading: :mod:`~mwnav.ordering.held_karp_textbook`.
 - ``heuristic`` (:mod:`~mwnav.ordering.heuristic`): local search, near-optimal for many waypoints.
 - ``auto``: exact while it is fast, the heuristic beyond.
 

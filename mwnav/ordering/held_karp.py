@@ -7,6 +7,8 @@ It is computed backwards from the goal, one popcount layer of ``S`` after anothe
 order can be read forwards from the start, taking each time the first waypoint (in input order)
 through which the optimum is still reachable: among tied orders the lexicographically first, the
 one :func:`mwnav.ordering.best_cost` keeps. No parent table is stored; the walk recomputes.
+The same recurrence and tie-break in 24 lines of plain Python, to read first and to
+test against: :mod:`mwnav.ordering.held_karp_textbook`.
 
 The table is built by :class:`mwnav.ordering.tables.Tables` (its layout is described there) and
 kept by :class:`~mwnav.ordering.planner.OrderingPlanner`, which replans from a new start with
