@@ -309,6 +309,10 @@ def test_walk_checks_its_arguments():
     with pytest.raises(ValueError, match=r"give \(n, n\) and n costs"):
         hk.build(np.ones((3, 2)), np.ones(3))
     assert hk.walk(table, np.array([-1.0, 0.0, 0.0])) == [0, 1, 2]  # negative: float64
+    single, stats = hk.build(np.ones((3, 3)), np.ones(3), precision="single"), SolveStats()
+    assert hk.walk(single, np.array([-1.0, 0.0, 0.0]), stats=stats) == [0, 1, 2]
+    assert stats.tables == ["float64"]  # float32 cannot bound negative sums: a new table
+    assert hk.walk(single, np.ones(3), stats=stats) == [0, 1, 2] and stats.tables == ["float64"]
 
 
 def test_layout_indices_are_kept_within_their_byte_limit():
