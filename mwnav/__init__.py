@@ -4,7 +4,9 @@ The package follows Sood et al., "Multiple Waypoint Navigation in Unknown Indoor
 (IROS-RSJ 2021): a known map built from LiDAR, a choice of the next waypoint, A* reference paths,
 and a CasADi MPC, driven in a pymunk simulator that stands in for Webots.
 
-The planning and control names are re-exported here; the simulator (:mod:`mwnav.sim`), the plots
+The planning and control names are re-exported here, with the contracts of the swap points
+(:class:`Controller`, :class:`OrderingStrategy`, :class:`Estimator`, :class:`MissionRecorder`,
+:mod:`mwnav.contracts`); the simulator (:mod:`mwnav.sim`), the plots
 and 3-D scenes (:mod:`mwnav.viz`) and the experiments (:mod:`mwnav.experiments`) are subpackages.
 """
 
@@ -17,6 +19,8 @@ from typing import TYPE_CHECKING
 # ``import mwnav`` and ``mwnav --help`` do not wait for CasADi, pymunk, networkx and scipy:
 # ``mwnav.MPC`` loads the MPC when it is first asked for, ``mwnav.sim`` the simulator.
 _WHERE = {
+    "Controller": "contracts", "Estimator": "contracts", "MissionRecorder": "contracts",
+    "OrderingStrategy": "contracts",
     "AdaptiveWeights": "navigation.adaptive", "Features": "navigation.adaptive",
     "WeightSchedule": "navigation.adaptive",
     "Event": "events", "EventKind": "events",
@@ -38,6 +42,7 @@ _WHERE = {
 }  # fmt: skip
 
 if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
+    from mwnav.contracts import Controller, Estimator, MissionRecorder, OrderingStrategy
     from mwnav.events import Event, EventKind
     from mwnav.interfaces import Command, LidarScan, Observation, Tick, TickLog, as_cell
     from mwnav.mapping.known_map import KnownMap, MapConfig, NoPath
@@ -67,7 +72,9 @@ __all__ = [
     "MPC",
     "AdaptiveWeights",
     "Command",
+    "Controller",
     "DiffDrive",
+    "Estimator",
     "Event",
     "EventKind",
     "Features",
@@ -80,11 +87,13 @@ __all__ = [
     "MapConfig",
     "Metrics",
     "MissionConfig",
+    "MissionRecorder",
     "MissionResult",
     "Navigator",
     "NavigatorConfig",
     "NoPath",
     "Observation",
+    "OrderingStrategy",
     "PathConfig",
     "ReferencePath",
     "Task",

@@ -1,5 +1,9 @@
 """Pose estimation: an extended Kalman filter over odometry, GPS and IMU yaw.
 
+Behind the :class:`mwnav.Estimator` contract (``step(observation, dt) -> (pose, cov)``) sit
+:class:`FilterEstimator` (this filter) and :class:`PassThrough` (the readings as they come), in
+:mod:`mwnav.estimation.estimators`.
+
 The filter keeps a belief about the robot's pose as a Gaussian: a mean ``[x, y, yaw]`` and a 3x3
 covariance ``P`` saying how unsure each part is and how the parts are correlated.
 
@@ -24,8 +28,10 @@ it was wrong by about that much and snaps to the sensor.
 readings in a row fall outside their 95 % ellipse, the filter stops trusting the wheels as much
 (a larger position random walk, ``contact_slip_std``) until a reading fits well again.
 
-*Dropouts* (``None``, NaN or inf) are skipped updates: no information, so the prediction stands
-and ``P`` keeps growing until a reading arrives. This is how ROS's robot_localization handles them.
+*Dropouts* (``None``, NaN or inf) of the GPS or the IMU are skipped updates: no information, so
+the prediction stands and ``P`` keeps growing until a reading arrives. This is how ROS's
+robot_localization handles them. Without odometry the prediction uses the last command sent to
+the wheels (:func:`odometry_or_command`, the one policy for a missing reading).
 
 Examples
 --------
@@ -40,6 +46,16 @@ array([0.5, 0. , 0. ])
 """
 
 from mwnav.estimation.config import EstimatorConfig, SensorCounts, Status
-from mwnav.estimation.ekf import PoseEstimator
+from mwnav.estimation.ekf import PoseEstimator, odometry_or_command, position_std
+from mwnav.estimation.estimators import FilterEstimator, PassThrough
 
-__all__ = ["EstimatorConfig", "PoseEstimator", "SensorCounts", "Status"]
+__all__ = [
+    "EstimatorConfig",
+    "FilterEstimator",
+    "PassThrough",
+    "PoseEstimator",
+    "SensorCounts",
+    "Status",
+    "odometry_or_command",
+    "position_std",
+]

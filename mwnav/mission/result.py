@@ -2,22 +2,31 @@
 
 :func:`mwnav.simulate` returns a :class:`MissionResult`; everything in it was recorded from the
 simulator's truth (the trajectory, contacts) and the navigator's :class:`~mwnav.interfaces.Tick`
-records, and it serialises to JSON for ``mwnav run --json``.
+records, and it serialises to JSON for ``mwnav run --json``. :class:`TickRecorder`, the built-in
+:class:`mwnav.MissionRecorder`, is what turns the ticks into it.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from mwnav.events import Event, EventKind
 from mwnav.interfaces import Cell, Tick, TickLog
-from mwnav.mission.metrics import Metrics
+from mwnav.mission.metrics import (
+    Metrics,
+    cross_track_error,
+    jerk_paper,
+    jerk_true,
+    nearest_point_distance,
+    rms,
+)
 from mwnav.world.grid import GridWorld
 
-__all__ = ["MissionResult", "Trajectory"]
+__all__ = ["MissionResult", "TickRecorder", "Trajectory"]
 
 
 @dataclass(frozen=True)
@@ -111,3 +120,155 @@ class MissionResult:
     def to_json(self, *, trajectory: bool = False, indent: int | None = 2) -> str:
         """The result as JSON text (see :meth:`to_dict`)."""
         return json.dumps(self.to_dict(trajectory=trajectory), indent=indent)
+
+
+_NAVIGATOR_STAGES = ("estimation", "mapping", "planning", "control")
+
+
+class TickRecorder:
+    """The built-in :class:`mwnav.MissionRecorder`: the ticks and the truth into a result.
+
+    Per tick it keeps the navigator's :class:`~mwnav.interfaces.Tick`, the true pose and
+    velocities, the first reference and the cross-track error to the path then tracked; at the
+    end it judges the mission against the world and computes the paper's metrics. One recorder
+    records one mission.
+
+    Examples
+    --------
+    >>> world = mwnav.GridWorld(3, (0, 0), (2, 0), [], [])
+    >>> recorder = TickRecorder()
+    >>> result = mwnav.simulate(world, recorder=recorder)
+    >>> result.ticks is recorder.ticks, result.metrics.success
+    (True, True)
+    """
+
+    def __init__(self) -> None:
+        self.ticks: list[Tick] = []
+        self._rows: list[tuple[float, ...]] = []
+        self._laps: list[tuple[float, ...]] = []
+        self._references: list[np.ndarray] = []
+        self._cte: list[float] = []
+        self._cte_points: list[float] = []
+        self._finished = False
+
+    def record(self, tick: Tick, truth: Sequence[float], laps: Sequence[float]) -> None:
+        """Keep one tick (see :meth:`mwnav.MissionRecorder.record`)."""
+        if self._finished:
+            raise RuntimeError("this TickRecorder has recorded a whole mission: use a new one")
+        x, y = truth[1], truth[2]
+        self._rows.append(tuple(truth))
+        self._laps.append(tuple(laps))
+        self.ticks.append(tick)
+        if tick.window is not None and tick.path is not None:
+            self._references.append(tick.window[0])
+            self._cte.append(cross_track_error((x, y), tick.path))
+            self._cte_points.append(nearest_point_distance((x, y), tick.path))
+
+    def result(
+        self,
+        world: GridWorld,
+        *,
+        dt: float,
+        wall: float,
+        collisions: Sequence[Event],
+        timeout: Event | None = None,
+    ) -> MissionResult:
+        """The :class:`MissionResult` of the ticks recorded (see
+        :meth:`mwnav.MissionRecorder.result`); a timeout is logged with the last tick."""
+        ticks, self._finished = self.ticks, True
+        if timeout is not None and ticks:
+            ticks[-1] = replace(ticks[-1], events=(*ticks[-1].events, timeout))
+        end = self._laps[0][0] + wall if self._laps else 0.0
+        result = self._result(world, list(collisions), dt, wall, self._stage_log(end))
+        # The metrics as the paper most likely computed them (see mwnav.mission.metrics).
+        commands = np.array([tuple(t.command) for t in ticks], dtype=float).reshape(-1, 2)
+        metrics = replace(
+            result.metrics,
+            cte_rms_points=rms(np.asarray(self._cte_points)),
+            jerk_linear_cmd=jerk_paper(commands[:, 0], dt),
+            jerk_angular_cmd=jerk_paper(commands[:, 1], dt),
+        )
+        return replace(result, metrics=metrics)
+
+    def _stage_log(self, end: float) -> dict[str, np.ndarray]:
+        """Seconds per tick of every stage; ``loop`` is the tick's wall time that no stage took."""
+        t = np.array(self._laps, dtype=float).reshape(-1, 4)
+        # A tick lasts until the next one starts (the last until the loop ended).
+        tick_wall = np.append(t[1:, 0], end) - t[:, 0] if len(t) else np.zeros(0)
+        log = {
+            name: np.array([getattr(tick.stages, name) for tick in self.ticks], dtype=float)
+            for name in _NAVIGATOR_STAGES
+        }
+        log["lidar"] = t[:, 1] - t[:, 0]
+        log["physics"] = t[:, 3] - t[:, 2]
+        log["loop"] = tick_wall - sum(log.values())
+        return log
+
+    def _result(self, world, collisions, dt, wall, stage_log) -> MissionResult:
+        ticks = self.ticks
+        data = np.array(self._rows, dtype=float).reshape(-1, 6)
+        trajectory = Trajectory(*(data[:, k] for k in range(6)))
+        nav_events = [e for tick in ticks for e in tick.events]
+        events = sorted(nav_events + collisions, key=lambda e: e.t)
+        order = [e.cell for e in nav_events if e.kind == EventKind.WAYPOINT_REACHED]
+        unreachable = [
+            e.cell
+            for e in nav_events
+            if e.kind == EventKind.WAYPOINT_UNREACHABLE and e.cell not in order
+        ]
+        discovered: set[Cell] = set()
+        for e in nav_events:
+            if e.kind == EventKind.OBSTACLE_FOUND:
+                discovered.add(e.cell)
+            elif e.kind == EventKind.OBSTACLE_CLEARED:
+                discovered.discard(e.cell)
+        paths, seen = [], set()
+        for tick in ticks:
+            if tick.path is not None and id(tick.path) not in seen:
+                seen.add(id(tick.path))
+                paths.append(tick.path)
+        goal_reached = bool(order) and order[-1] == world.goal
+        # Judged against the ground truth: a waypoint skipped as "unreachable" that was in fact
+        # reachable (a falsely blocked cell) is a failure, not an excuse.
+        missed = set(world.waypoints) - set(world.unreachable()) - set(order)
+        n = len(data)
+        metrics = Metrics(
+            cte_rms=rms(np.asarray(self._cte)),
+            jerk_linear=jerk_paper(trajectory.v, dt),
+            jerk_angular=jerk_paper(trajectory.w, dt),
+            jerk_linear_true=jerk_true(trajectory.v, dt),
+            jerk_angular_true=jerk_true(trajectory.w, dt),
+            traversal_time=float(trajectory.t[-1]) if n else 0.0,
+            control_hz=n / wall if wall > 0 else float("nan"),
+            realtime_factor=float(trajectory.t[-1]) / wall if n and wall > 0 else float("nan"),
+            collisions=len(collisions),
+            reached=order,
+            unreachable=unreachable,
+            success=goal_reached and not collisions and not missed,
+        )
+        stage = {name: float(seconds.sum()) for name, seconds in stage_log.items()}
+        times = {
+            "estimation": stage["estimation"],
+            "mapping": stage["mapping"],
+            "planning": stage["planning"],
+            "mpc": stage["control"],
+            "lidar": stage["lidar"],
+            "physics": stage["physics"],
+            "loop": stage["loop"],
+            "wall": wall,
+            "ticks": float(n),
+        }
+        return MissionResult(
+            world=world,
+            trajectory=trajectory,
+            references=np.array(self._references, dtype=float).reshape(-1, 3),
+            cte=np.asarray(self._cte, dtype=float),
+            paths=paths,
+            events=events,
+            order=order,
+            discovered=frozenset(discovered),
+            metrics=metrics,
+            times=times,
+            stage_log=stage_log,
+            ticks=ticks,
+        )

@@ -9,6 +9,12 @@
 and records what happened into a :class:`MissionResult`: the true trajectory, every tick's record
 (command, references, events, solver status and time), the planned paths, and the paper's metrics.
 Everything it knows of the navigator comes from the :class:`~mwnav.interfaces.Tick` records.
+
+Each swap point is one argument (:mod:`mwnav.contracts`): ``controller=`` (a
+:class:`~mwnav.contracts.Controller`), ``method=`` (a name or an
+:class:`~mwnav.contracts.OrderingStrategy`), ``estimator=`` (an
+:class:`~mwnav.contracts.Estimator`) and ``recorder=`` (a
+:class:`~mwnav.contracts.MissionRecorder`).
 """
 
 from __future__ import annotations
@@ -19,18 +25,16 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from mwnav.contracts import (
+    Controller,
+    Estimator,
+    MissionRecorder,
+    OrderingStrategy,
+    check_contract,
+)
 from mwnav.estimation import EstimatorConfig
 from mwnav.events import Event, EventKind
-from mwnav.interfaces import Cell, Tick
-from mwnav.mission.metrics import (
-    Metrics,
-    cross_track_error,
-    jerk_paper,
-    jerk_true,
-    nearest_point_distance,
-    rms,
-)
-from mwnav.mission.result import MissionResult, Trajectory
+from mwnav.mission.result import MissionResult, TickRecorder, Trajectory
 from mwnav.mission.time_limit import default_max_time
 from mwnav.mpc import MPCConfig
 from mwnav.navigation.adaptive import Features
@@ -65,9 +69,9 @@ class MissionConfig:
     robot : DiffDrive
         The robot, shared by the simulator and the controller's model.
     mpc : MPCConfig or None
-        The controller's settings; None: :func:`~mwnav.navigation.navigator.navigation_mpc`. An
-        ``mpc``
-        given to :func:`simulate` takes precedence.
+        The built-in controller's settings; None:
+        :func:`~mwnav.navigation.navigator.navigation_mpc`. See :func:`simulate` for who decides
+        the controller.
     """
 
     control_period: float | None = None
@@ -127,16 +131,23 @@ def simulate(
     world: GridWorld,
     *,
     features: Features | None = None,
-    method: str | Callable = "auto",
-    gamma: float = 2.0,
+    method: str | OrderingStrategy = "auto",
+    gamma: float | None = None,
     mpc: MPCConfig | None = None,
     seed: int = 0,
     max_time: float | None = None,
     config: MissionConfig | None = None,
     progress: Callable[[float, int, int], None] | None = None,
-    controller=None,
+    controller: Controller | None = None,
+    estimator: Estimator | None = None,
+    recorder: MissionRecorder | None = None,
 ) -> MissionResult:
     """Drive the robot through ``world``, which it does not know, and measure how it went.
+
+    Who decides the controller, one rule: ``controller=`` replaces the built-in MPC (and its
+    ``dt`` is the control period unless ``config.control_period`` is set); otherwise the
+    built-in MPC runs with ``config.mpc``, and ``mpc=`` is a shorthand that overrides those
+    settings. Giving both ``controller`` and ``mpc`` is an error.
 
     Parameters
     ----------
@@ -144,17 +155,18 @@ def simulate(
         The ground truth, seen only by the simulator.
     features : Features, optional
         Table I's switches (all on by default).
-    method, gamma : str or callable, float
-        Next-waypoint method (or your own strategy, see
-        :class:`~mwnav.navigation.navigator.Navigator`) and
-        the probabilistic method's gamma.
+    method : str or OrderingStrategy
+        Next-waypoint method of :func:`mwnav.order_waypoints`, or your own strategy
+        (:class:`~mwnav.contracts.OrderingStrategy`), handed ``cost`` as a function of two
+        cells whatever ``config.navigator.ordering_cost`` is.
+    gamma : float, optional
+        The probabilistic method's gamma (default 2); refused with a strategy callable.
     mpc : MPCConfig, optional
-        Controller settings; default ``config.mpc``, else
-        :func:`~mwnav.navigation.navigator.navigation_mpc`
-        (real-time iteration). The paper solved every tick to convergence:
-        ``MPCConfig(solver="ipopt")``.
+        The built-in MPC's settings, overriding ``config.mpc``; default
+        :func:`~mwnav.navigation.navigator.navigation_mpc` (real-time iteration). The paper
+        solved every tick to convergence: ``MPCConfig(solver="ipopt")``.
     seed : int
-        Seeds the sensors' noise and the probabilistic method.
+        Seeds the sensors' noise and the named ordering methods.
     max_time : float, optional
         Simulated seconds after which the mission stops unfinished, with a
         ``MISSION_TIMEOUT`` event; None scales it with the task (:func:`default_max_time`).
@@ -162,14 +174,28 @@ def simulate(
         Control period, navigator, simulator and robot settings.
     progress : callable, optional
         Called as ``progress(t, reached, total)`` after every tick (the CLI's progress bar).
-    controller : object, optional
-        Replaces the MPC (see :class:`~mwnav.navigation.navigator.Navigator`); ``mpc`` then only
-        sets the
-        control period when ``config.control_period`` is None.
+    controller : Controller, optional
+        Replaces the built-in MPC (:class:`~mwnav.contracts.Controller`: ``horizon``, ``dt``,
+        ``reset()``, ``solve(x0, x_ref, u_ref, weights=None)``).
+    estimator : Estimator, optional
+        Replaces the estimator ``config.navigator.estimation`` names
+        (:class:`~mwnav.contracts.Estimator`: ``step(observation, dt) -> (pose, cov)``).
+    recorder : MissionRecorder, optional
+        Turns the ticks into the result (:class:`~mwnav.contracts.MissionRecorder`); default a
+        new :class:`~mwnav.mission.result.TickRecorder`.
 
     Returns
     -------
     MissionResult
+        What ``recorder.result`` returns.
+
+    Raises
+    ------
+    TypeError
+        A swap-point argument that lacks a member of its contract (the message names it), or a
+        setting of the wrong type.
+    ValueError
+        ``controller`` and ``mpc`` both given, or a bad value.
     """
     if not isinstance(world, GridWorld):
         raise TypeError(f"simulate() needs a GridWorld, got {type(world).__name__}")
@@ -186,25 +212,28 @@ def simulate(
         if value is not None and not isinstance(value, kind):
             raise TypeError(f"{name} must be a {kind.__name__} or None, got {type(value).__name__}")
     check_seed(seed)
+    if controller is not None:
+        check_contract(controller, Controller, "controller")
+        if mpc is not None:
+            raise ValueError("give controller= (yours) or mpc= (the built-in's settings), not both")
+    recorder = TickRecorder() if recorder is None else recorder
+    check_contract(recorder, MissionRecorder, "recorder")
     config = config or MissionConfig()
     check_fits(world, config.robot)  # cells narrower than the robot: contacts on every corridor
     mpc = mpc or config.mpc or navigation_mpc()
-    dt = config.control_period or mpc.dt
+    dt = config.control_period or (mpc.dt if controller is None else controller.dt)
     sim = Simulator(world, robot=config.robot, config=config.sim, seed=seed)
     nav = Navigator(
         world.task(), features=features, method=method, gamma=gamma, mpc=mpc,
-        config=with_sensor_specs(config.navigator, config.sim), robot=config.robot, seed=seed,
-        controller=controller,
+        config=with_sensor_specs(config.navigator, config.sim), robot=config.robot,
+        seed=None if callable(method) else seed, controller=controller, estimator=estimator,
     )  # fmt: skip
     total = len(world.waypoints) + 1
-    ticks: list[Tick] = []
-    rows, references, cte, cte_points = [], [], [], []
     reached = 0
     # Per tick: [start, after the sensors, after the navigator, after the physics]; the rest of
     # the tick (recording) is the loop's own time. Four clock reads cost about a microsecond.
     clock = time.perf_counter
-    laps: list[tuple[float, float, float, float]] = []
-    wall_start = clock()
+    tick, wall_start = None, clock()
     while sim.t < max_time:
         tic = clock()
         observation = sim.observe()
@@ -212,129 +241,20 @@ def simulate(
         tick = nav.step(observation, dt)
         decided = clock()
         sim.step(*tick.command, dt)
-        laps.append((tic, sensed, decided, clock()))
-        x, y, yaw = sim.true_pose
-        rows.append((sim.t, x, y, yaw, *sim.true_velocity))
-        ticks.append(tick)
-        if tick.window is not None and tick.path is not None:
-            references.append(tick.window[0])
-            cte.append(cross_track_error((x, y), tick.path))
-            cte_points.append(nearest_point_distance((x, y), tick.path))
+        laps = (tic, sensed, decided, clock())
+        recorder.record(tick, (sim.t, *sim.true_pose, *sim.true_velocity), laps)
+        reached += sum(e.kind == EventKind.WAYPOINT_REACHED for e in tick.events)
         if progress is not None:
-            reached += sum(e.kind == EventKind.WAYPOINT_REACHED for e in tick.events)
             progress(sim.t, reached, total)
         if tick.done:
             break
     wall = clock() - wall_start
-    if ticks and not ticks[-1].done:
-        left = total - sum(e.kind == EventKind.WAYPOINT_REACHED for t in ticks for e in t.events)
-        ticks[-1] = replace(ticks[-1], events=(*ticks[-1].events, Event(
-            sim.t, EventKind.MISSION_TIMEOUT, None,
-            f"out of time after {sim.t:.1f} s (max_time {max_time:g} s): {left} targets left",
-        )))  # fmt: skip
-    stage_log = _stage_log(ticks, laps, wall_start + wall)
-    result = _result(world, sim, ticks, rows, references, cte, dt, wall, stage_log)
-    return _with_paper_metrics(result, ticks, cte_points, dt)
-
-
-def _with_paper_metrics(result: MissionResult, ticks, cte_points, dt: float) -> MissionResult:
-    """Add the metrics as the paper most likely computed them (see :mod:`mwnav.mission.metrics`)."""
-    commands = np.array([tuple(t.command) for t in ticks], dtype=float).reshape(-1, 2)
-    metrics = replace(
-        result.metrics,
-        cte_rms_points=rms(np.asarray(cte_points)),
-        jerk_linear_cmd=jerk_paper(commands[:, 0], dt),
-        jerk_angular_cmd=jerk_paper(commands[:, 1], dt),
-    )
-    return replace(result, metrics=metrics)
-
-
-_NAVIGATOR_STAGES = ("estimation", "mapping", "planning", "control")
-
-
-def _stage_log(ticks: list[Tick], laps: list, end: float) -> dict[str, np.ndarray]:
-    """Seconds per tick of every stage; ``loop`` is the tick's wall time that no stage took."""
-    t = np.array(laps, dtype=float).reshape(-1, 4)
-    # A tick lasts until the next one starts (the last until the loop ended).
-    tick_wall = np.append(t[1:, 0], end) - t[:, 0] if len(t) else np.zeros(0)
-    log = {
-        name: np.array([getattr(tick.stages, name) for tick in ticks], dtype=float)
-        for name in _NAVIGATOR_STAGES
-    }
-    log["lidar"] = t[:, 1] - t[:, 0]
-    log["physics"] = t[:, 3] - t[:, 2]
-    log["loop"] = tick_wall - sum(log.values())
-    return log
-
-
-def _result(world, sim, ticks, rows, references, cte, dt, wall, stage_log) -> MissionResult:
-    data = np.array(rows, dtype=float).reshape(-1, 6)
-    trajectory = Trajectory(*(data[:, k] for k in range(6)))
+    timeout = None
+    if tick is not None and not tick.done:
+        timeout = Event(sim.t, EventKind.MISSION_TIMEOUT, None, f"out of time after {sim.t:.1f} "
+                        f"s (max_time {max_time:g} s): {total - reached} targets left")  # fmt: skip
     collisions = [
         Event(c.t, EventKind.COLLISION, c.cell, f"contact at ({c.x:.2f}, {c.y:.2f})")
         for c in sim.collisions
     ]
-    nav_events = [e for tick in ticks for e in tick.events]
-    events = sorted(nav_events + collisions, key=lambda e: e.t)
-    order = [e.cell for e in nav_events if e.kind == EventKind.WAYPOINT_REACHED]
-    unreachable = [
-        e.cell
-        for e in nav_events
-        if e.kind == EventKind.WAYPOINT_UNREACHABLE and e.cell not in order
-    ]
-    discovered: set[Cell] = set()
-    for e in nav_events:
-        if e.kind == EventKind.OBSTACLE_FOUND:
-            discovered.add(e.cell)
-        elif e.kind == EventKind.OBSTACLE_CLEARED:
-            discovered.discard(e.cell)
-    paths, seen = [], set()
-    for tick in ticks:
-        if tick.path is not None and id(tick.path) not in seen:
-            seen.add(id(tick.path))
-            paths.append(tick.path)
-    goal_reached = bool(order) and order[-1] == world.goal
-    # Judged against the ground truth: a waypoint skipped as "unreachable" that was in fact
-    # reachable (a falsely blocked cell) is a failure, not an excuse.
-    missed = set(world.waypoints) - set(world.unreachable()) - set(order)
-    n = len(data)
-    metrics = Metrics(
-        cte_rms=rms(np.asarray(cte)),
-        jerk_linear=jerk_paper(trajectory.v, dt),
-        jerk_angular=jerk_paper(trajectory.w, dt),
-        jerk_linear_true=jerk_true(trajectory.v, dt),
-        jerk_angular_true=jerk_true(trajectory.w, dt),
-        traversal_time=float(trajectory.t[-1]) if n else 0.0,
-        control_hz=n / wall if wall > 0 else float("nan"),
-        realtime_factor=float(trajectory.t[-1]) / wall if n and wall > 0 else float("nan"),
-        collisions=len(collisions),
-        reached=order,
-        unreachable=unreachable,
-        success=goal_reached and not collisions and not missed,
-    )
-    stage = {name: float(seconds.sum()) for name, seconds in stage_log.items()}
-    times = {
-        "estimation": stage["estimation"],
-        "mapping": stage["mapping"],
-        "planning": stage["planning"],
-        "mpc": stage["control"],
-        "lidar": stage["lidar"],
-        "physics": stage["physics"],
-        "loop": stage["loop"],
-        "wall": wall,
-        "ticks": float(n),
-    }
-    return MissionResult(
-        world=world,
-        trajectory=trajectory,
-        references=np.array(references, dtype=float).reshape(-1, 3),
-        cte=np.asarray(cte, dtype=float),
-        paths=paths,
-        events=events,
-        order=order,
-        discovered=frozenset(discovered),
-        metrics=metrics,
-        times=times,
-        stage_log=stage_log,
-        ticks=ticks,
-    )
+    return recorder.result(world, dt=dt, wall=wall, collisions=collisions, timeout=timeout)

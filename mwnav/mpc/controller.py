@@ -41,6 +41,9 @@ __all__ = ["MPC"]
 class MPC:
     """The MPC of eq. 13, built once; :meth:`solve` once per control tick.
 
+    It is the navigator's built-in :class:`mwnav.Controller`: ``horizon`` and ``dt`` are its
+    config's, :meth:`reset` drops the warm start.
+
     Parameters
     ----------
     config : MPCConfig, optional
@@ -65,7 +68,8 @@ class MPC:
     def __init__(self, config: MPCConfig | None = None, robot: DiffDrive | None = None) -> None:
         self.config = MPCConfig() if config is None else config
         self.robot = DiffDrive() if robot is None else robot
-        self.horizon = self.config.horizon
+        self.horizon = self.config.horizon  # the Controller contract (mwnav.Controller)
+        self.dt = self.config.dt
         (lo_v, hi_v), (lo_w, hi_w) = self.config.v_bounds, self.config.w_bounds
         vmax, wmax = self.robot.max_speed, self.robot.max_turn_rate
         self.v_bounds = (max(lo_v, -vmax), min(hi_v, vmax))

@@ -30,13 +30,11 @@ False
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, fields
 
-from mwnav.estimation import EstimatorConfig, PoseEstimator
 from mwnav.events import EventKind
 
-__all__ = ["LocalizationConfig", "LocalizationMonitor", "filter_tick", "start_filter"]
+__all__ = ["LocalizationConfig", "LocalizationMonitor"]
 
 
 @dataclass(frozen=True)
@@ -222,38 +220,3 @@ class LocalizationMonitor:
         """The events noticed since the last call, as ``(kind, detail)``."""
         events, self._events = self._events, []
         return events
-
-
-def start_filter(config, pose, gps, yaw, monitor: LocalizationMonitor | None) -> PoseEstimator:
-    """The navigator's pose filter at its first observation (``config``: a NavigatorConfig).
-
-    With the integrity check on, the filter starts at the known start (the start cell's centre,
-    ``pose``) with ``start_std``, not at the first fix, which may be biased; without it, at the
-    first fix.
-    """
-    cfg = config.estimator or EstimatorConfig()
-    if monitor is None:
-        x0, y0 = gps if gps is not None else pose[:2]
-    else:
-        x0, y0 = pose[:2]
-        std = monitor.config.start_std
-        cfg = replace(cfg, init_x_std=std, init_y_std=std)
-    return PoseEstimator((x0, y0, yaw[0] if yaw is not None else 0.0), cfg)
-
-
-def filter_tick(
-    estimator: PoseEstimator, monitor: LocalizationMonitor | None, gps, yaw, odometry, dt: float,
-    *, log: Callable,
-) -> None:  # fmt: skip
-    """One tick of the filter: predict, GPS (through the bias check), IMU; log the rejections."""
-    estimator.predict(*odometry, dt)
-    if monitor is not None and gps is not None:
-        raw = gps
-        gps, why = monitor.correct_gps(gps, tuple(estimator.pose[:2]))
-        if why is not None:
-            log(EventKind.READING_REJECTED, None, f"GPS {raw[0]:.2f}, {raw[1]:.2f}: {why}")
-    if estimator.update_gps(gps) is False and gps is not None:
-        log(EventKind.READING_REJECTED, None, f"GPS {gps[0]:.2f}, {gps[1]:.2f} gated")
-    heading = None if yaw is None else yaw[0]
-    if estimator.update_imu(heading) is False and heading is not None:
-        log(EventKind.READING_REJECTED, None, f"IMU yaw {heading:.3f} gated")

@@ -22,13 +22,13 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 
 import numpy as np
 
-from mwnav.estimation import PoseEstimator
+from mwnav.contracts import Controller, Estimator, OrderingStrategy, check_contract
+from mwnav.estimation import FilterEstimator, PassThrough, position_std
 from mwnav.events import Event, EventKind
-from mwnav.interfaces import Cell, Command, Observation, StageClock, Tick, finite_reading
+from mwnav.interfaces import Cell, Command, Observation, StageClock, Tick
 from mwnav.mapping.known_map import KnownMap
 from mwnav.mpc import MPC, MPCConfig
 from mwnav.navigation.adaptive import AdaptiveWeights, Features
@@ -76,23 +76,30 @@ class Navigator:
         What the robot is told: grid size, start, waypoints and goal (no obstacles).
     features : Features
         Table I's switches: adaptive resolution, turn correction, adaptive weights.
-    method : str or callable
-        Next-waypoint method for :func:`mwnav.order_waypoints`, or your own strategy: a callable
-        ``strategy(start, waypoints, goal, cost) -> list`` returning the remaining waypoints in
-        visiting order followed by the goal (only its first element is used).
-    gamma : float
-        Search-space limiting factor of the probabilistic method.
+    method : str or OrderingStrategy
+        Next-waypoint method for :func:`mwnav.order_waypoints`, or your own strategy
+        (:class:`mwnav.OrderingStrategy`): a callable ``strategy(start, waypoints, goal, cost)``
+        returning the remaining waypoints in visiting order followed by the goal (only its first
+        element is used); ``cost`` is always a function of two cells.
+    gamma : float, optional
+        Search-space limiting factor of the probabilistic method (default 2); a strategy
+        callable takes no options, so it is refused with one.
     mpc : MPCConfig
         The controller's settings (default :func:`navigation_mpc`).
     config : NavigatorConfig
         Thresholds of the loop.
     robot : DiffDrive
         The robot's parameters.
-    seed : int
-        Seeds the probabilistic method.
-    controller : object, optional
-        Replaces the MPC: anything with ``config.horizon``, ``solve(x0, x_ref, u_ref, weights)``
-        returning an object with ``u``, ``success`` and ``status``, and ``reset()``.
+    seed : int, optional
+        Seeds the probabilistic method and the heuristic's restarts (default 0); refused with a
+        strategy callable, like ``gamma``.
+    controller : Controller, optional
+        Replaces the MPC (:class:`mwnav.Controller`: ``horizon``, ``dt``, ``reset()`` and
+        ``solve(x0, x_ref, u_ref, weights=None)``); ``mpc`` is then not used.
+    estimator : Estimator, optional
+        Replaces the pose estimator that ``config.estimation`` names (:class:`mwnav.Estimator`:
+        ``step(observation, dt) -> (pose, cov)``). If it has a method ``commanded(command)``,
+        it is told every command sent to the wheels.
     """
 
     def __init__(
@@ -100,27 +107,32 @@ class Navigator:
         task: Task,
         *,
         features: Features | None = None,
-        method: str | Callable = "auto",
-        gamma: float = 2.0,
+        method: str | OrderingStrategy = "auto",
+        gamma: float | None = None,
         mpc: MPCConfig | None = None,
         config: NavigatorConfig | None = None,
         robot: DiffDrive | None = None,
-        seed: int = 0,
-        controller=None,
+        seed: int | None = None,
+        controller: Controller | None = None,
+        estimator: Estimator | None = None,
     ) -> None:
         self.task = task
         self.features = features or Features()
         self.config = config or NavigatorConfig()
         self.robot = robot or DiffDrive()
-        mpc = tied_mpc(self.config, self.features, mpc or navigation_mpc())  # the authors' ties
-        self.mpc = controller if controller is not None else MPC(mpc, self.robot)
+        if controller is not None:
+            self.mpc = check_contract(controller, Controller, "controller")
+        else:  # the authors' ties of the settings to Table I's switches, then the MPC
+            settings = tied_mpc(self.config, self.features, mpc or navigation_mpc())
+            self.mpc = MPC(settings, self.robot)
+        if estimator is not None:
+            check_contract(estimator, Estimator, "estimator")
         self.known_map = KnownMap(task.size, **known_map_options(task, self.config))
         self.planner = TargetPlanner(
             task, self.known_map, self.config, method=method, gamma=gamma, seed=seed, log=self._log
         )
         self.planner.adaptive_resolution = self.features.adaptive_resolution
         self.weights = AdaptiveWeights(self.config.schedule)
-        self.estimator: PoseEstimator | None = None
         self.events: list[Event] = []
         self.progress = 0
         self.window: np.ndarray | None = None
@@ -135,6 +147,8 @@ class Navigator:
         self._manoeuvre: tuple[float, Command] | None = None  # (until, command): back-off, turn
         self._best = (math.inf, -1, 0.0)  # (distance to target, progress, time of last progress)
         self.safety = FaultGuard(task, self.config, self.robot, log=self._log, reset=self.mpc.reset)
+        self.estimator: Estimator = estimator if estimator is not None else self._estimator()
+        self._commanded = getattr(self.estimator, "commanded", None)
 
     # --- the planner's state, for lessons and plots -------------------------------------------
     @property
@@ -184,6 +198,8 @@ class Navigator:
         if command is None:
             command = self.safety.limit_speed(self._decide(observation, pose, pose_std, clock))
         self._last_command = command
+        if self._commanded is not None:
+            self._commanded(command)
         return Tick(
             t=self._t,
             command=command,
@@ -202,26 +218,32 @@ class Navigator:
 
     def estimate_pose(self, observation: Observation, dt: float) -> tuple[np.ndarray, tuple]:
         """The pose estimate and its ``(position std, yaw std)`` after this observation."""
-        gps, yaw = finite_reading(observation.gps, 2), finite_reading(observation.imu_yaw, 1)
-        odometry = finite_reading(observation.odometry, 2)
-        if odometry is None:
-            odometry = tuple(self._last_command)
+        out = self.estimator.step(observation, dt)
+        try:
+            pose, cov = out
+            pose = np.asarray(pose, dtype=float).reshape(3)
+            cov = np.asarray(cov, dtype=float).reshape(3, 3)
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"estimator {type(self.estimator).__name__}.step must return (pose [x, y, yaw], "
+                f"3x3 covariance), got {type(out).__name__}"
+            ) from None
+        self._pose = pose
+        p00, p01, p11, p22 = (float(cov[i, j]) for i, j in ((0, 0), (0, 1), (1, 1), (2, 2)))
+        return pose, (position_std(p00, p01, p11), math.sqrt(max(p22, 0.0)))
+
+    def _estimator(self) -> Estimator:
+        """The estimator ``config.estimation`` names, from the known start."""
         if self.config.estimation == "raw":
-            x, y, heading = self._pose
-            v, w = odometry
-            heading += w * dt
-            mid = heading - w * dt / 2
-            x, y = x + v * dt * math.cos(mid), y + v * dt * math.sin(mid)
-            x, y = (float(gps[0]), float(gps[1])) if gps is not None else (x, y)
-            heading = float(yaw[0]) if yaw is not None else heading
-            self._pose = np.array([x, y, float(wrap_to_pi(heading))])
-            return self._pose, (0.0, 0.0)
-        if self.estimator is None:
-            self.estimator = self.safety.start_filter(self.config, self._pose, gps, yaw)
-        else:
-            self.safety.filter_tick(self.estimator, gps, yaw, odometry, dt)
-        self._pose = self.estimator.pose
-        return self._pose, (self.estimator.position_std, self.estimator.yaw_std)
+            return PassThrough(start=tuple(self._pose))
+        monitor = self.safety.integrity  # with it on: trust the known start, check the GPS bias
+        return FilterEstimator(
+            self.config.estimator,
+            start=tuple(self._pose[:2]),
+            start_std=None if monitor is None else monitor.config.start_std,
+            gps_check=None if monitor is None else monitor.correct_gps,
+            log=self._log,
+        )
 
     def _decide(
         self, observation: Observation, pose: np.ndarray, pose_std: tuple, clock: StageClock
@@ -270,7 +292,7 @@ class Navigator:
         return (min(max(int(pose[0] // c), 0), n), min(max(int(pose[1] // c), 0), n))
 
     def _control(self, pose: np.ndarray) -> Command:
-        horizon = self.mpc.config.horizon
+        horizon = self.mpc.horizon
         yaw = float(pose[2]) if self.config.nearest_by == "xyyaw" else None
         self.progress = nearest_index(self.path, pose[:2], min_index=self.progress, yaw=yaw)
         start = self._first_point_ahead(pose)
@@ -290,7 +312,7 @@ class Navigator:
             if self.config.resample_window:
                 # Measured from the robot's own place on the path, not from the next path point:
                 # that point jumps as the robot passes it, and the speed asked for with it.
-                spacing = self.config.cruise_speed * self.mpc.config.dt
+                spacing = self.config.cruise_speed * self.mpc.dt
                 here = project_onto_path(self.path.points, self.progress, pose[:2])
                 window = np.vstack([(here[0], here[1], window[0, 2]), window])
                 window = resample_window(window, spacing, horizon, start=spacing)

@@ -25,7 +25,7 @@ import numpy as np
 from mwnav.events import EventKind
 from mwnav.interfaces import Command, Observation
 from mwnav.navigation.contact import ContactGuard, escape
-from mwnav.navigation.localization import LocalizationMonitor, filter_tick, start_filter
+from mwnav.navigation.localization import LocalizationMonitor
 
 __all__ = ["FaultGuard", "Verdict"]
 
@@ -68,16 +68,6 @@ class FaultGuard:
         self._filtered = config.estimation == "ekf"  # "raw" readings have no uncertainty
         self._radius = robot.diameter / 2
         self._log, self._reset = log, reset
-
-    def start_filter(self, config, pose, gps, yaw):
-        """The pose filter at the first observation
-        (:func:`mwnav.navigation.localization.start_filter`)."""
-        return start_filter(config, pose, gps, yaw, self.integrity)
-
-    def filter_tick(self, estimator, gps, yaw, odometry, dt: float) -> None:
-        """One filter tick with the GPS bias check
-        (:func:`mwnav.navigation.localization.filter_tick`)."""
-        filter_tick(estimator, self.integrity, gps, yaw, odometry, dt, log=self._log)
 
     def check(
         self, t: float, observation: Observation, pose: np.ndarray, position_std: float, *,

@@ -17,12 +17,14 @@ from collections.abc import Callable
 
 import numpy as np
 
+from mwnav.contracts import OrderingStrategy
 from mwnav.events import EventKind
 from mwnav.interfaces import Cell
 from mwnav.mapping.known_map import KnownMap, MapUpdate
 from mwnav.mapping.reachability import Reachability, check_reachability
 from mwnav.navigation.config import NavigatorConfig
 from mwnav.ordering import OrderingPlanner
+from mwnav.ordering.methods import cost_function
 from mwnav.reference.paths import ReferencePath, build_reference_path
 from mwnav.reference.yaw import wrap_to_pi
 from mwnav.world.grid import Task
@@ -46,8 +48,13 @@ class TargetPlanner:
         The robot's map (shared with the navigator, which feeds it scans).
     config : NavigatorConfig
         Ordering cost, reach tolerance, inspection limits, path settings.
-    method, gamma, seed :
-        The ordering method (a name or a strategy callable) and its options.
+    method : str or OrderingStrategy
+        The ordering method: a name of :func:`mwnav.order_waypoints`, or a strategy callable
+        ``strategy(start, waypoints, goal, cost)``, handed ``cost`` as a function of two cells
+        whatever ``config.ordering_cost`` is.
+    gamma, seed : float, int, optional
+        The named methods' options (default 2 and 0). A strategy callable takes none: passing
+        either with one is a TypeError, not an option silently ignored.
     log : callable
         ``log(kind, cell, detail)``: where events go.
     """
@@ -58,15 +65,28 @@ class TargetPlanner:
         known_map: KnownMap,
         config: NavigatorConfig,
         *,
-        method: str | Callable = "auto",
-        gamma: float = 2.0,
-        seed: int = 0,
+        method: str | OrderingStrategy = "auto",
+        gamma: float | None = None,
+        seed: int | None = None,
         log: Callable[[EventKind, Cell | None, str], None],
     ) -> None:
         self.task, self.known_map, self.config, self._log = task, known_map, config, log
         self.method = method
-        self.ordering = None if callable(method) else OrderingPlanner(
-            method=method, gamma=gamma, rng=np.random.default_rng(seed))  # fmt: skip
+        self.ordering = None
+        if callable(method):
+            for name, value in (("gamma", gamma), ("seed", seed)):
+                if value is not None:
+                    raise TypeError(
+                        f"{name}={value!r} is an option of the named ordering methods; the "
+                        f"strategy {getattr(method, '__name__', type(method).__name__)} takes "
+                        f"only (start, waypoints, goal, cost): drop {name}="
+                    )
+        else:
+            self.ordering = OrderingPlanner(
+                method=method,
+                gamma=2.0 if gamma is None else gamma,
+                rng=np.random.default_rng(0 if seed is None else seed),
+            )
         self.remaining: list[Cell] = list(task.waypoints)
         self.reached: list[Cell] = []
         self.unreachable: list[Cell] = []
@@ -255,11 +275,24 @@ class TargetPlanner:
 
     def _order(self, robot_cell: Cell, waypoints: list[Cell], goal: Cell) -> Cell:
         cost = self._cost()
-        if self.ordering is None:
-            return list(self.method(robot_cell, list(waypoints), goal, cost))[0]
-        return self.ordering.next_order(robot_cell, waypoints, goal, cost)[0]
+        if self.ordering is not None:
+            return self.ordering.next_order(robot_cell, waypoints, goal, cost)[0]
+        order = self.method(robot_cell, list(waypoints), goal, cost_function(cost))
+        try:
+            first = next(iter(order))
+            first = tuple(first) if isinstance(first, list | tuple | np.ndarray) else first
+        except (TypeError, StopIteration):
+            first = None
+        if first not in (*waypoints, goal):
+            name = getattr(self.method, "__name__", type(self.method).__name__)
+            raise ValueError(
+                f"the strategy {name} must return the waypoints {list(waypoints)} in visiting "
+                f"order, then the goal {goal}; it returned {order!r}"
+            )
+        return first
 
     def _cost(self):
+        """The ordering cost: a name the ordering methods compute themselves, or a function."""
         kind = self.config.ordering_cost
         if kind in ("euclidean", "manhattan"):
             return kind

@@ -9,7 +9,8 @@ best known tours; so from 18 waypoints the heuristic is the faster.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import math
+from collections.abc import Callable, Iterable
 
 import numpy as np
 
@@ -21,7 +22,7 @@ from mwnav.ordering.heuristic import heuristic
 from mwnav.ordering.probabilistic import probabilistic
 from mwnav.ordering.problem import Cost, OrderResult, cells, check_cost, check_gamma
 
-__all__ = ["AUTO_EXACT_MAX", "METHODS", "order", "order_waypoints"]
+__all__ = ["AUTO_EXACT_MAX", "METHODS", "cost_function", "order", "order_waypoints"]
 
 METHODS = ("greedy", "best_cost", "probabilistic", "exact", "heuristic", "auto")
 AUTO_EXACT_MAX = 17  # auto: exact up to this many waypoints (see the module docstring)
@@ -33,6 +34,31 @@ def check_method(method: object) -> str:
         known = ", ".join(repr(m) for m in METHODS)
         raise ValueError(f"unknown method {method!r}: choose one of {known}")
     return method
+
+
+def _euclidean(a: Cell, b: Cell) -> float:
+    return math.hypot(a[0] - b[0], a[1] - b[1])
+
+
+def _manhattan(a: Cell, b: Cell) -> float:
+    return float(abs(a[0] - b[0]) + abs(a[1] - b[1]))
+
+
+def cost_function(cost: Cost) -> Callable[[Cell, Cell], float]:
+    """``cost`` as a function of two cells: a cost name's distance between cells, or ``cost``.
+
+    What a strategy callable (:class:`mwnav.OrderingStrategy`) is handed: always a function,
+    whichever cost the ordering uses.
+
+    Examples
+    --------
+    >>> cost_function("euclidean")((0, 0), (3, 4)), cost_function("manhattan")((0, 0), (3, 4))
+    (5.0, 7.0)
+    """
+    cost = check_cost(cost)
+    if callable(cost):
+        return cost
+    return _euclidean if cost == "euclidean" else _manhattan
 
 
 def order(
