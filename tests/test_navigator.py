@@ -78,11 +78,11 @@ class _FailingController:
     """A controller whose every solve fails, returning a shifted plan of 0.3 m/s."""
 
     def __init__(self, horizon: int = 10) -> None:
-        self.config = MPCConfig(horizon=horizon)
+        self.horizon, self.dt = horizon, MPCConfig().dt
         self.resets = 0
 
     def solve(self, x0, x_ref, u_ref, weights=None):
-        return _FailingSolution(u=np.tile([0.3, 0.0], (self.config.horizon, 1)))
+        return _FailingSolution(u=np.tile([0.3, 0.0], (self.horizon, 1)))
 
     def reset(self):
         self.resets += 1
@@ -107,7 +107,7 @@ def test_solver_failure_falls_back_to_the_shifted_plan_then_stops():
 
 class _StandStill:
     def __init__(self) -> None:
-        self.config = MPCConfig(horizon=10)
+        self.horizon, self.dt = 10, MPCConfig().dt
         self.resets = 0
 
     def solve(self, x0, x_ref, u_ref, weights=None):

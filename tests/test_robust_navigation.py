@@ -103,7 +103,7 @@ class _StandStill:
     """Reports success but never moves the robot: the stuck recovery must act, safely."""
 
     def __init__(self) -> None:
-        self.config = MPCConfig(horizon=10)
+        self.horizon, self.dt = 10, MPCConfig().dt
 
     def solve(self, x0, x_ref, u_ref, weights=None):
         return _Solution(np.zeros((10, 2)), True, "Solve_Succeeded")
@@ -134,7 +134,7 @@ class _Flaky:
         from mwnav.mpc import MPC
 
         self._mpc = MPC(MPCConfig())
-        self.config = self._mpc.config
+        self.horizon, self.dt = self._mpc.horizon, self._mpc.dt
         self.fails, self.raises, self.k = fails, raises, 0
 
     def solve(self, x0, x_ref, u_ref, weights=None):
@@ -142,7 +142,7 @@ class _Flaky:
         if self.fails(self.k):
             if self.raises:
                 raise RuntimeError("solver exploded")
-            return _Solution(np.full((self.config.horizon, 2), np.nan), False, "Infeasible")
+            return _Solution(np.full((self.horizon, 2), np.nan), False, "Infeasible")
         return self._mpc.solve(x0, x_ref, u_ref, weights=weights)
 
     def reset(self) -> None:

@@ -12,7 +12,7 @@ Examples
 >>> raw = PassThrough(start=(0.5, 0.5, 0.0))
 >>> raw.commanded((1.0, 0.0))
 >>> pose, cov = raw.step(Observation(0.1, None, None, scan, None), 0.1)  # dead reckoning
->>> np.round(pose, 3), cov.any()
+>>> np.round(pose, 3) + 0.0, bool(cov.any())  # + 0.0: no -0.0
 (array([0.6, 0.5, 0. ]), False)
 >>> ekf = FilterEstimator(start=(0.5, 0.5))
 >>> pose, cov = ekf.step(Observation(0.0, (0.52, 0.49), 0.01, scan, (0.0, 0.0)), 0.1)
