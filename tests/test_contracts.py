@@ -147,13 +147,14 @@ def test_a_plain_function_strategy_runs_under_every_ordering_cost(ordering_cost)
     assert result.metrics.success, result.metrics.table()
     assert result.order[0] in {(5, 0), (0, 5)}  # a far corner first, never the near (2, 2)
     assert seen and all(isinstance(c, float) and math.isfinite(c) for _, _, c in seen)
-    a, b, c = seen[0]
-    straight = {"euclidean": math.dist(a, b), "manhattan": abs(a[0] - b[0]) + abs(a[1] - b[1])}
-    if ordering_cost in straight:
-        assert c == pytest.approx(straight[ordering_cost])
-    else:  # the known map's shortest path: at least the grid steps between the cells
+    for a, b, c in seen:
         steps = abs(a[0] - b[0]) + abs(a[1] - b[1])
-        assert c >= (steps if ordering_cost == "hops" else steps * world.cell_size) - 1e-9
+        if ordering_cost == "euclidean":
+            assert c == pytest.approx(math.dist(a, b))
+        elif ordering_cost == "manhattan":
+            assert c == steps
+        else:  # the known map's shortest path: at least the grid steps between the cells
+            assert c >= (steps if ordering_cost == "hops" else steps * world.cell_size) - 1e-9
 
 
 @pytest.mark.parametrize("option", [{"gamma": 0.5}, {"gamma": 2.0}, {"seed": 3}])
