@@ -39,6 +39,7 @@ TypeError: controller NoPeriod is not a Controller: it lacks dt (a Controller ha
 from __future__ import annotations
 
 import inspect
+import math
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, Protocol, TypeVar, runtime_checkable
 
@@ -58,6 +59,7 @@ __all__ = [
     "OrderingStrategy",
     "Solution",
     "check_contract",
+    "check_controller",
 ]
 
 
@@ -128,7 +130,13 @@ class OrderingStrategy(Protocol):
 
 @runtime_checkable
 class Estimator(Protocol):
-    """A pose estimator: each tick, the sensor readings in, the pose and its covariance out."""
+    """A pose estimator: each tick, the sensor readings in, the pose and its covariance out.
+
+    The navigator calls :meth:`step` first thing every tick. An estimator that also has a
+    method ``commanded(command)`` is told every command the navigator sends to the wheels
+    (the built-in ones predict with the last one when the odometry reading is missing); the
+    contract does not require it.
+    """
 
     def step(self, observation: Observation, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """``(pose, cov)``: ``[x, y, yaw]`` and its 3x3 covariance after ``observation``.
@@ -202,3 +210,27 @@ def check_contract(obj: object, protocol: type[_P], name: str) -> _P:
     raise TypeError(
         f"{name} {type(obj).__name__} is not {what}: it lacks {missing} ({what} has {has})"
     )
+
+
+def check_controller(controller: object) -> Controller:
+    """``controller`` if it is a :class:`Controller` whose ``horizon`` is an int >= 1 and whose
+    ``dt`` is a finite number of seconds > 0, else a one-line TypeError or ValueError.
+
+    Examples
+    --------
+    >>> class Zero:
+    ...     horizon, dt = 10, 0.0
+    ...     def reset(self): ...
+    ...     def solve(self, x0, x_ref, u_ref, weights=None): ...
+    >>> check_controller(Zero())
+    Traceback (most recent call last):
+    ...
+    ValueError: controller.dt must be a finite number of seconds > 0, got 0.0
+    """
+    check_contract(controller, Controller, "controller")
+    horizon, dt = controller.horizon, controller.dt  # type: ignore[attr-defined]
+    if isinstance(horizon, bool) or not hasattr(horizon, "__index__") or horizon < 1:
+        raise ValueError(f"controller.horizon must be an int >= 1, got {horizon!r}")
+    if isinstance(dt, bool) or not isinstance(dt, int | float) or not 0 < dt < math.inf:
+        raise ValueError(f"controller.dt must be a finite number of seconds > 0, got {dt!r}")
+    return controller  # type: ignore[return-value]

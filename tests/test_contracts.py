@@ -95,6 +95,19 @@ def test_a_class_without_dt_is_not_a_controller_and_simulate_says_so():
         Navigator(_world().task(), controller=NoPeriod())
 
 
+@pytest.mark.parametrize(
+    "horizon, dt, field", [(0, 0.1, "horizon"), ("10", 0.1, "horizon"), (10, 0.0, "dt"),
+                           (10, math.nan, "dt"), (10, True, "dt")],
+)  # fmt: skip
+def test_a_controller_with_a_bad_horizon_or_dt_is_refused_before_any_work(horizon, dt, field):
+    bad = WrappedMPC()
+    bad.horizon, bad.dt = horizon, dt
+    with pytest.raises(ValueError, match=rf"^controller\.{field} must be"):
+        simulate(_world(), controller=bad)
+    with pytest.raises(ValueError, match=rf"^controller\.{field} must be"):
+        Navigator(_world().task(), controller=bad)
+
+
 def test_the_controllers_dt_is_the_control_period_unless_the_config_sets_one():
     class Slow(WrappedMPC):
         def __init__(self) -> None:
@@ -121,6 +134,8 @@ def test_who_decides_the_controller():
     assert np.allclose(np.diff(shorthand.trajectory.t), MPCConfig().dt)
     with pytest.raises(ValueError, match="not both"):
         simulate(_world(), controller=WrappedMPC(), mpc=MPCConfig())
+    with pytest.raises(ValueError, match="not both"):
+        Navigator(_world().task(), controller=WrappedMPC(), mpc=MPCConfig())
 
 
 # --- OrderingStrategy ---------------------------------------------------------------------------

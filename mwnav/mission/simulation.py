@@ -31,6 +31,7 @@ from mwnav.contracts import (
     MissionRecorder,
     OrderingStrategy,
     check_contract,
+    check_controller,
 )
 from mwnav.estimation import EstimatorConfig
 from mwnav.events import Event, EventKind
@@ -213,7 +214,7 @@ def simulate(
             raise TypeError(f"{name} must be a {kind.__name__} or None, got {type(value).__name__}")
     check_seed(seed)
     if controller is not None:
-        check_contract(controller, Controller, "controller")
+        check_controller(controller)
         if mpc is not None:
             raise ValueError("give controller= (yours) or mpc= (the built-in's settings), not both")
     recorder = TickRecorder() if recorder is None else recorder
@@ -224,7 +225,8 @@ def simulate(
     dt = config.control_period or (mpc.dt if controller is None else controller.dt)
     sim = Simulator(world, robot=config.robot, config=config.sim, seed=seed)
     nav = Navigator(
-        world.task(), features=features, method=method, gamma=gamma, mpc=mpc,
+        world.task(), features=features, method=method, gamma=gamma,
+        mpc=mpc if controller is None else None,
         config=with_sensor_specs(config.navigator, config.sim), robot=config.robot,
         seed=None if callable(method) else seed, controller=controller, estimator=estimator,
     )  # fmt: skip

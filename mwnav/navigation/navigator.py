@@ -25,7 +25,13 @@ import time
 
 import numpy as np
 
-from mwnav.contracts import Controller, Estimator, OrderingStrategy, check_contract
+from mwnav.contracts import (
+    Controller,
+    Estimator,
+    OrderingStrategy,
+    check_contract,
+    check_controller,
+)
 from mwnav.estimation import FilterEstimator, PassThrough, position_std
 from mwnav.events import Event, EventKind
 from mwnav.interfaces import Cell, Command, Observation, StageClock, Tick
@@ -95,7 +101,7 @@ class Navigator:
         strategy callable, like ``gamma``.
     controller : Controller, optional
         Replaces the MPC (:class:`mwnav.Controller`: ``horizon``, ``dt``, ``reset()`` and
-        ``solve(x0, x_ref, u_ref, weights=None)``); ``mpc`` is then not used.
+        ``solve(x0, x_ref, u_ref, weights=None)``); giving ``mpc`` too is a ValueError.
     estimator : Estimator, optional
         Replaces the pose estimator that ``config.estimation`` names (:class:`mwnav.Estimator`:
         ``step(observation, dt) -> (pose, cov)``). If it has a method ``commanded(command)``,
@@ -121,7 +127,9 @@ class Navigator:
         self.config = config or NavigatorConfig()
         self.robot = robot or DiffDrive()
         if controller is not None:
-            self.mpc = check_contract(controller, Controller, "controller")
+            self.mpc = check_controller(controller)
+            if mpc is not None:
+                raise ValueError("give controller= (yours) or mpc= (the MPC's settings), not both")
         else:  # the authors' ties of the settings to Table I's switches, then the MPC
             settings = tied_mpc(self.config, self.features, mpc or navigation_mpc())
             self.mpc = MPC(settings, self.robot)
