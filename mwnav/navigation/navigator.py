@@ -145,7 +145,6 @@ class Navigator:
         self.progress = 0
         self.window: np.ndarray | None = None
         self._pose = np.array([*task.center(task.start), 0.0])
-        self._last_command = Command(0.0, 0.0)
         self._t = 0.0
         self._tick_events: list[Event] = []
         self._solve: tuple[str | None, bool | None, float] = (None, None, 0.0)
@@ -205,7 +204,6 @@ class Navigator:
         command = Command(0.0, 0.0) if self.done else self._guard(observation, pose, pose_std)
         if command is None:
             command = self.safety.limit_speed(self._decide(observation, pose, pose_std, clock))
-        self._last_command = command
         if self._commanded is not None:
             self._commanded(command)
         return Tick(
