@@ -198,6 +198,15 @@ def test_the_named_methods_keep_their_options_and_simulate_seeds_the_noise_for_a
     assert not np.array_equal(one.log.pose, two.log.pose)
 
 
+def test_a_strategy_may_return_numpy_cells_and_the_result_still_serialises():
+    def as_arrays(start, waypoints, goal, cost):
+        return np.array([*sorted(waypoints, key=lambda w: cost(start, w)), goal])
+
+    result = simulate(_world(), method=as_arrays, max_time=120.0)
+    assert result.metrics.success and all(type(i) is int for c in result.order for i in c)
+    assert '"reached"' in result.to_json()
+
+
 def test_a_strategy_that_returns_no_known_cell_is_a_clear_error():
     def lost(start, waypoints, goal, cost):
         return [(9, 9)]

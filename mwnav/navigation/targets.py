@@ -283,13 +283,14 @@ class TargetPlanner:
             first = tuple(first) if isinstance(first, list | tuple | np.ndarray) else first
         except (TypeError, StopIteration):
             first = None
-        if first not in (*waypoints, goal):
+        known = [c for c in (*waypoints, goal) if c == first]
+        if not known:
             name = getattr(self.method, "__name__", type(self.method).__name__)
             raise ValueError(
                 f"the strategy {name} must return the waypoints {list(waypoints)} in visiting "
                 f"order, then the goal {goal}; it returned {order!r}"
             )
-        return first
+        return known[0]  # the task's own cell: plain ints, whatever the strategy returned
 
     def _cost(self):
         """The ordering cost: a name the ordering methods compute themselves, or a function."""
