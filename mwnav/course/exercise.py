@@ -43,6 +43,8 @@ import traceback
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
+from mwnav.course.borrowed import borrowed, resolve
+
 __all__ = [
     "CheckResult",
     "Exercise",
@@ -106,12 +108,17 @@ class Exercise:
     reference : callable
         mwnav's own implementation with the same signature, used downstream when the student's
         answer does not pass yet.
+    forbidden : tuple of str
+        Dotted names of the functions that already do what the student writes
+        (``"mwnav.ordering.greedy"``, ``"numpy.unwrap"``): an answer that calls one of them, or
+        the reference, scores nothing and is told so (:func:`mwnav.course.borrowed.borrowed`).
     """
 
     id: str
     title: str
     points: float
     reference: Callable[..., Any]
+    forbidden: tuple[str, ...] = ()
     cases: list[Case] = dataclasses.field(default_factory=list)
     core: list[Case] = dataclasses.field(default_factory=list)
 
@@ -139,6 +146,10 @@ class Exercise:
             return case
 
         return add if function is None else add(function)
+
+    def forbidden_functions(self) -> list[Any]:
+        """The reference and the functions named in ``forbidden``, resolved (LookupError if not)."""
+        return [self.reference, *(resolve(name) for name in self.forbidden)]
 
     def core_cases(self) -> list[Case]:
         """The cases that must pass for any marks: those marked ``core``, else the first."""
@@ -264,6 +275,12 @@ def run_check(exercise_id: str, answer: Any) -> CheckResult:
     ex = exercise(exercise_id)
     if answer is None or answer is Ellipsis:
         return CheckResult(ex.id, 0.0, float(ex.points), ("not done yet: write the solution.",))
+    shortcut = borrowed(answer, ex.forbidden_functions())
+    if shortcut is not None:
+        return CheckResult(ex.id, 0.0, float(ex.points), (
+            f"your answer calls {shortcut}, which already does what this exercise asks: write "
+            "it yourself.",
+        ))  # fmt: skip
     failures: list[str] = []
     passed = 0
     core_failed = False

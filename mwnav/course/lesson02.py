@@ -36,7 +36,13 @@ def _tour_cost(start, order) -> float:
     return ordering.tour_cost(start, order)
 
 
-TOUR_COST = Exercise("02.tour_cost", "the cost of an order (eq. 2)", points=2, reference=_tour_cost)
+TOUR_COST = Exercise(
+    "02.tour_cost",
+    "the cost of an order (eq. 2)",
+    points=2,
+    reference=_tour_cost,
+    forbidden=("mwnav.ordering.tour_cost",),
+)
 
 
 def _leg_sums(start, order):
@@ -116,7 +122,11 @@ def _greedy_order(start, waypoints, goal) -> list:
 
 
 GREEDY_ORDER = Exercise(
-    "02.greedy_order", "greedy's order (eq. 1)", points=2, reference=_greedy_order
+    "02.greedy_order",
+    "greedy's order (eq. 1)",
+    points=2,
+    reference=_greedy_order,
+    forbidden=("mwnav.ordering.greedy", "mwnav.ordering.order_waypoints"),
 )
 
 
@@ -225,6 +235,7 @@ PROBABILISTIC_ORDER = Exercise(
     "Algorithm 1 with its errata fixed, streamed",
     points=3,
     reference=_probabilistic_order,
+    forbidden=("mwnav.ordering.probabilistic", "mwnav.ordering.order_waypoints"),
 )
 
 

@@ -46,7 +46,11 @@ def _path_points(cells, resolution: int, cell_size: float) -> np.ndarray:
 
 
 PATH_POINTS = Exercise(
-    "03.path_points", "the points of a path at a fixed resolution", points=2, reference=_path_points
+    "03.path_points",
+    "the points of a path at a fixed resolution",
+    points=2,
+    reference=_path_points,
+    forbidden=("mwnav.reference.build_reference_path",),
 )
 
 
@@ -132,6 +136,7 @@ SEGMENT_RESOLUTIONS = Exercise(
     "adaptive resolution's choice per segment",
     points=2,
     reference=_segment_resolutions,
+    forbidden=("mwnav.reference.build_reference_path",),
 )
 
 
@@ -225,8 +230,7 @@ def _unwrap_yaw(yaws) -> np.ndarray:
 
 UNWRAP_YAW = Exercise(
     "03.unwrap_yaw", "a continuous yaw sequence (Algorithm 2 done right)", points=3,
-    reference=_unwrap_yaw,
-)  # fmt: skip
+    reference=_unwrap_yaw, forbidden=("numpy.unwrap",))  # fmt: skip
 
 
 def _compare_unwrap(unwrap_yaw, what, yaws) -> str | None:

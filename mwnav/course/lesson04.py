@@ -62,7 +62,13 @@ def _euler(x, u, h):
     return step(x, u, h, "euler")
 
 
-EULER_STEP = Exercise("04.euler_step", "one explicit Euler step", points=1, reference=_euler)
+EULER_STEP = Exercise(
+    "04.euler_step",
+    "one explicit Euler step",
+    points=1,
+    reference=_euler,
+    forbidden=("mwnav.robot.step",),
+)
 
 
 @EULER_STEP.case
@@ -131,7 +137,11 @@ def _rk4_variants(x: np.ndarray, u: np.ndarray, h: float) -> dict[str, np.ndarra
 
 
 RK4_STEP = Exercise(
-    "04.rk4_step", "one classical RK4 step (eq. 14 fixed)", points=2, reference=_rk4
+    "04.rk4_step",
+    "one classical RK4 step (eq. 14 fixed)",
+    points=2,
+    reference=_rk4,
+    forbidden=("mwnav.robot.step",),
 )
 
 

@@ -34,6 +34,7 @@ CROSS_TRACK_ERROR = Exercise(
     "the distance from a point to a polyline",
     points=2,
     reference=cross_track_error,
+    forbidden=("mwnav.mission.metrics.cross_track_error",),
 )
 
 
@@ -248,7 +249,11 @@ def mode_align_off(next_mode):
 # -- 05.jerk_true ------------------------------------------------------------------------------
 
 JERK_TRUE = Exercise(
-    "05.jerk_true", "jerk in true units (eq. 15-16 fixed)", points=2, reference=jerk_true
+    "05.jerk_true",
+    "jerk in true units (eq. 15-16 fixed)",
+    points=2,
+    reference=jerk_true,
+    forbidden=("mwnav.mission.metrics.jerk_true",),
 )
 
 

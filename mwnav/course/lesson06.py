@@ -41,7 +41,13 @@ def _strategy(start: Cell, waypoints: list[Cell], goal: Cell, cost: Callable) ->
     return order_waypoints(start, waypoints, goal, method="auto", cost=cost)
 
 
-STRATEGY = Exercise("06.strategy", "a waypoint strategy of your own", points=3, reference=_strategy)
+STRATEGY = Exercise(
+    "06.strategy",
+    "a waypoint strategy of your own",
+    points=3,
+    reference=_strategy,
+    forbidden=("mwnav.ordering.order_waypoints",),
+)
 
 
 def _instance(rng: np.random.Generator, n: int) -> tuple[Cell, list[Cell], Cell]:
