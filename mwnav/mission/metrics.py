@@ -33,6 +33,8 @@ __all__ = [
     "Metrics",
     "cross_track_error",
     "nearest_point_distance",
+    "cross_track_errors",
+    "nearest_point_distances",
     "rms",
     "jerk_paper",
     "jerk_true",
@@ -52,18 +54,33 @@ def cross_track_error(point: np.ndarray, polyline: np.ndarray) -> float:
     >>> cross_track_error(np.array([3.0, 4.0]), np.array([[0.0, 0.0]]))
     5.0
     """
-    p = np.asarray(point, dtype=float)
+    return float(cross_track_errors(np.reshape(point, (1, 2)), polyline)[0])
+
+
+def cross_track_errors(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """:func:`cross_track_error` of each of ``points`` (P, 2) at once: shape (P,).
+
+    The same arithmetic per point, so the same floats; a mission computes them once at its end,
+    a path's ticks together, instead of one call per tick.
+
+    Examples
+    --------
+    >>> cross_track_errors(np.array([[0.5, 0.2], [2.0, 0.0]]), np.array([[0.0, 0.0], [1.0, 0.0]]))
+    array([0.2, 1. ])
+    """
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
     poly = np.atleast_2d(np.asarray(polyline, dtype=float))
     if len(poly) == 1:
-        return float(np.hypot(*(p - poly[0])))
+        return np.hypot(p[:, 0] - poly[0, 0], p[:, 1] - poly[0, 1])
     a, b = poly[:-1], poly[1:]
     ab = b - a
     length2 = np.einsum("ij,ij->i", ab, ab)
     # Degenerate (repeated) vertices have zero length: project onto the vertex itself.
     safe = np.where(length2 > 0, length2, 1.0)
-    s = np.where(length2 > 0, np.einsum("ij,ij->i", p - a, ab) / safe, 0.0)
-    closest = a + np.clip(s, 0.0, 1.0)[:, None] * ab
-    return float(np.min(np.hypot(*(closest - p).T)))
+    s = np.where(length2 > 0, np.einsum("pij,ij->pi", p[:, None, :] - a, ab) / safe, 0.0)
+    closest = a + np.clip(s, 0.0, 1.0)[..., None] * ab  # (P, segments, 2)
+    gap = closest - p[:, None, :]
+    return np.min(np.hypot(gap[..., 0], gap[..., 1]), axis=1)
 
 
 def nearest_point_distance(point: np.ndarray, points: np.ndarray) -> float:
@@ -79,9 +96,14 @@ def nearest_point_distance(point: np.ndarray, points: np.ndarray) -> float:
     >>> nearest_point_distance(np.array([0.1, 0.0]), line), cross_track_error([0.1, 0.0], line)
     (0.1, 0.0)
     """
-    p = np.asarray(point, dtype=float).reshape(2)
+    return float(nearest_point_distances(np.reshape(point, (1, 2)), points)[0])
+
+
+def nearest_point_distances(queries: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """:func:`nearest_point_distance` of each of ``queries`` (P, 2) at once: shape (P,)."""
+    q = np.asarray(queries, dtype=float).reshape(-1, 2)
     pts = np.atleast_2d(np.asarray(points, dtype=float))
-    return float(np.min(np.hypot(pts[:, 0] - p[0], pts[:, 1] - p[1])))
+    return np.min(np.hypot(pts[:, 0] - q[:, :1], pts[:, 1] - q[:, 1:]), axis=1)
 
 
 def rms(values: np.ndarray) -> float:

@@ -18,10 +18,10 @@ from mwnav.events import Event, EventKind
 from mwnav.interfaces import Cell, Tick, TickLog
 from mwnav.mission.metrics import (
     Metrics,
-    cross_track_error,
+    cross_track_errors,
     jerk_paper,
     jerk_true,
-    nearest_point_distance,
+    nearest_point_distances,
     rms,
 )
 from mwnav.world.grid import GridWorld
@@ -123,6 +123,24 @@ class MissionResult:
 
 
 _NAVIGATOR_STAGES = ("estimation", "mapping", "planning", "control")
+_CHUNK = 512  # points per batch: (points x path segments x 2) floats stay a few MB
+
+
+def _errors_to_paths(tracked: list[tuple[float, float, np.ndarray]]) -> tuple[np.ndarray, ...]:
+    """Cross-track errors (to the segments, and to the points only) of each tracked position,
+    the positions of one path in runs computed together."""
+    cte, cte_points, start = [], [], 0
+    while start < len(tracked):
+        path, end = tracked[start][2], start + 1
+        while end < len(tracked) and tracked[end][2] is path and end - start < _CHUNK:
+            end += 1
+        xy = np.array([row[:2] for row in tracked[start:end]], dtype=float)
+        cte.append(cross_track_errors(xy, path))
+        cte_points.append(nearest_point_distances(xy, path))
+        start = end
+    if not cte:
+        return np.zeros(0), np.zeros(0)
+    return np.concatenate(cte), np.concatenate(cte_points)
 
 
 class TickRecorder:
@@ -147,8 +165,10 @@ class TickRecorder:
         self._rows: list[tuple[float, ...]] = []
         self._laps: list[tuple[float, ...]] = []
         self._references: list[np.ndarray] = []
-        self._cte: list[float] = []
-        self._cte_points: list[float] = []
+        # Where the robot truly was while tracking each path: the cross-track errors are
+        # computed at the end, a path's ticks at once (the same floats as tick by tick).
+        self._tracked: list[tuple[float, float, np.ndarray]] = []
+        self._cte = self._cte_points = np.zeros(0)
         self._finished = False
 
     def record(self, tick: Tick, truth: Sequence[float], laps: Sequence[float]) -> None:
@@ -161,8 +181,7 @@ class TickRecorder:
         self.ticks.append(tick)
         if tick.window is not None and tick.path is not None:
             self._references.append(tick.window[0])
-            self._cte.append(cross_track_error((x, y), tick.path))
-            self._cte_points.append(nearest_point_distance((x, y), tick.path))
+            self._tracked.append((x, y, tick.path))
 
     def result(
         self,
@@ -176,6 +195,7 @@ class TickRecorder:
         """The :class:`MissionResult` of the ticks recorded (see
         :meth:`mwnav.MissionRecorder.result`); a timeout is logged with the last tick."""
         ticks, self._finished = self.ticks, True
+        self._cte, self._cte_points = _errors_to_paths(self._tracked)
         if timeout is not None and ticks:
             ticks[-1] = replace(ticks[-1], events=(*ticks[-1].events, timeout))
         end = self._laps[0][0] + wall if self._laps else 0.0
