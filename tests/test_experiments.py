@@ -104,18 +104,25 @@ def test_bcp_worlds_limits_best_cost_only_at_large_n():
     assert bcp == [(10, 0), (10, 1), (10, 2), (11, 0)]
 
 
-def test_resume_recomputes_only_missing_and_torn_rows(tmp_path):
+def test_resume_recomputes_only_missing_tasks_and_a_torn_export_row(tmp_path):
     tasks = [
         RunTask.make("table2", s, method="greedy", n=6, gamma=0.0, cost="euclidean")
-        for s in range(4)
+        for s in range(5)
     ]
     path = tmp_path / "tasks.csv"
     first = run_tasks(tasks[:3], table2.run_task, path)
+    assert first.store == tmp_path / "tasks.sqlite"
+    path.write_text(path.read_text()[:-20])  # the export torn: the store still has all three
+    second = run_tasks(tasks[:4], table2.run_task, path)
+    assert (second.computed, second.skipped) == (1, 3)
+    assert len(path.read_text().splitlines()) == 1 + 4  # exported again from the store
+    # Without the store, the CSV is imported: its torn last row is the only one recomputed.
+    first.store.unlink()
     lines = path.read_text().splitlines(keepends=True)
-    path.write_text("".join(lines[:-1]) + lines[-1][:15])  # a run killed mid-row
-    second = run_tasks(tasks, table2.run_task, path)
-    assert (first.computed, second.computed, second.skipped) == (3, 2, 2)
-    assert [r["tour_cost"] for r in second.rows[:3]] == [r["tour_cost"] for r in first.rows]
+    path.write_text("".join(lines[:-1]) + lines[-1][:15])
+    third = run_tasks(tasks, table2.run_task, path)
+    assert (third.computed, third.skipped) == (2, 3)
+    assert [r["tour_cost"] for r in third.rows[:3]] == [r["tour_cost"] for r in first.rows]
     with pytest.raises(ResultsMismatch, match="another --out"):
         run_tasks([RunTask.make("other", 0, x=1)], table2.run_task, path)
 

@@ -7,12 +7,13 @@ nor any tuning use: by default ``7_000_000, 7_000_001, ...``. A mission that run
 as a crash (exception type and message) and the soak goes on.
 
 Missions run and resume like the experiments (:func:`mwnav.experiments.runner.run_tasks`: local
-processes or a Dask cluster; each row lands in ``OUT/tasks.csv`` as it finishes, and a rerun
-skips the missions already there). ``OUT/soak.csv`` and ``OUT/soak.md`` hold, per noise level:
-missions, clean successes (every reachable target and the goal, no contact), missions with a
-contact, reachable targets missed, reachable targets the navigator declared unreachable, crashes,
-timeouts, RMS cross-track error (mean and 95th percentile over the missions), the median
-real-time factor and the worst worlds, each with the command that replays it.
+processes or a Dask cluster; each row lands in the store ``OUT/tasks.sqlite`` as it finishes, a
+rerun skips the missions already there, and ``OUT/tasks.csv`` is exported from it).
+``OUT/soak.csv`` and ``OUT/soak.md`` hold, per noise level: missions, clean successes (every
+reachable target and the goal, no contact), missions with a contact, reachable targets missed,
+reachable targets the navigator declared unreachable, crashes, timeouts, RMS cross-track error
+(mean and 95th percentile over the missions), the median real-time factor and the worst worlds,
+each with the command that replays it.
 
 ``--faults NAME ...`` breaks a sensor on top of each noise level (:func:`mwnav.sim.fault_preset`:
 ``gps-gone``, ``lidar-blind``, ...): one row of the table per noise level and fault. Faults add the
@@ -41,7 +42,7 @@ from mwnav.cli.checks import (
     scheduler_address,
 )
 from mwnav.experiments.command import record_run
-from mwnav.experiments.report import write_csv
+from mwnav.experiments.report import write_csv, write_text
 from mwnav.experiments.runner import RunTask, Scalar, run_tasks
 from mwnav.sim.faults import FAULT_PRESETS
 from mwnav.sim.noise import NOISE_PRESETS
@@ -110,7 +111,7 @@ def soak_tasks(
 
 
 def _one_line(text: str, limit: int = 300) -> str:
-    # The runner's CSV reader splits on newlines, so a message must fit on one line.
+    # A message on one line reads well in tasks.csv and in the report's table.
     text = " ".join(str(text).split())
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
@@ -204,9 +205,9 @@ def build_parser() -> Parser:
         prog="mwnav bench soak",
         description=__doc__.split("\n\n")[0],
         epilog=f"World seeds start at {FIRST_SEED:_} by default, away from the seeds tests and "
-        "tuning use. Outputs: OUT/tasks.csv (one row per mission, resumable), OUT/soak.csv, "
-        "OUT/soak.md, OUT/runs.jsonl. Exit code 0 when every mission is a clean success, 1 "
-        "otherwise, 2 for bad options.",
+        "tuning use. Outputs: OUT/tasks.sqlite (one record per mission, resumable), its export "
+        "OUT/tasks.csv, OUT/soak.csv, OUT/soak.md, OUT/runs.jsonl. Exit code 0 when every "
+        "mission is a clean success, 1 otherwise, 2 for bad options.",
     )
     p.add_argument(
         "--worlds", type=int_range(1, 100_000), default=20,
@@ -278,19 +279,19 @@ def main(argv: list[str] | None = None) -> int:
     )
     report = run_tasks(
         tasks, run_mission, args.out / "tasks.csv", jobs=args.jobs, scheduler=args.scheduler,
-        desc="soak",
+        desc="soak", settings={"world": _WORLDS[world]},  # the shape a world_kind names
     )  # fmt: skip
     table = summarize(report.rows)
     write_csv(args.out / "soak.csv", table)
     text = markdown(report.rows, table)
-    (args.out / "soak.md").write_text(text)
+    write_text(args.out / "soak.md", text)
     print(f"# mwnav bench soak: seeds {seeds.start}-{seeds.stop - 1}, solver {args.solver}\n")
     print(text)
     wall = time.perf_counter() - tic
     command = "mwnav bench soak " + " ".join(sys.argv[1:] if argv is None else argv)
     record_run(args.out, command, report, wall)
     print(
-        f"{report.computed} missions run, {report.skipped} resumed from {report.path}; "
+        f"{report.computed} missions run, {report.skipped} resumed from {report.store}; "
         f"wall time {wall:.1f} s"
     )
     return 0 if all(map(is_clean, report.rows)) else 1

@@ -3,9 +3,9 @@
 Each command's ``main`` reads: parse its options (:func:`parse_args`: the experiment's own, then
 those every experiment has, :func:`add_run_arguments`), build its tasks, and hand them to
 :func:`run_experiment`, which runs (or resumes) them with :func:`~mwnav.experiments.runner.
-run_tasks`, aggregates the rows, writes ``NAME.csv``, ``NAME.md`` and ``NAME.png`` beside
-``tasks.csv``, prints the table and appends the run's provenance to ``runs.jsonl``
-(:func:`record_run`).
+run_tasks`: records in ``tasks.sqlite``, exported as ``tasks.csv``), aggregates the rows,
+writes ``NAME.csv``, ``NAME.md`` and ``NAME.png`` beside them (each atomically), prints the table
+and appends the run's provenance to ``runs.jsonl`` (:func:`record_run`).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from mwnav.cli.checks import (
     prepare_outputs,
     scheduler_address,
 )
-from mwnav.experiments.report import write_csv
+from mwnav.experiments.report import write_csv, write_text
 from mwnav.experiments.runner import RunReport, RunTask, Scalar, run_tasks
 
 __all__ = [
@@ -207,6 +207,7 @@ def run_experiment(
     plot: Callable[[list[dict], Path], Path],
     *,
     unit: str = "tasks",
+    settings: dict[str, Scalar] | None = None,
 ) -> int:
     """Run (or resume) the tasks, aggregate, write the outputs and record the run; exit code 0.
 
@@ -219,30 +220,40 @@ def run_experiment(
     argv : list of str, optional
         The command line as given to ``main`` (None: ``sys.argv[1:]``), for ``runs.jsonl``.
     tasks, run_task
-        What to run: :func:`~mwnav.experiments.runner.run_tasks` runs them into
-        ``args.out / "tasks.csv"`` on ``args.jobs`` processes or at ``args.scheduler``.
+        What to run: :func:`~mwnav.experiments.runner.run_tasks` runs them into the store
+        ``args.out / "tasks.sqlite"`` (exported as ``tasks.csv``) on ``args.jobs`` processes or
+        at ``args.scheduler``.
     aggregate, markdown, plot
         ``aggregate(rows) -> table`` (written as ``NAME.csv``), ``markdown(table) -> str``
         (written as ``NAME.md`` and printed) and ``plot(table, path)`` (``NAME.png``).
     unit : str
         What the closing summary line calls the tasks.
+    settings : dict, optional
+        What the rows depend on besides the tasks' fields: stored rows computed under other
+        settings are recomputed (:func:`~mwnav.experiments.runner.run_tasks`).
     """
     tic = time.perf_counter()
     out = Path(args.out)
     report = run_tasks(
-        tasks, run_task, out / "tasks.csv", jobs=args.jobs, scheduler=args.scheduler, desc=name
+        tasks,
+        run_task,
+        out / "tasks.csv",
+        jobs=args.jobs,
+        scheduler=args.scheduler,
+        desc=name,
+        settings=settings,
     )
     table = aggregate(report.rows)
     write_csv(out / f"{name}.csv", table)
     text = markdown(table)
-    (out / f"{name}.md").write_text(text)
+    write_text(out / f"{name}.md", text)
     plot(table, out / f"{name}.png")
     print(text)
     wall = time.perf_counter() - tic
     command = f"mwnav {name} " + " ".join(sys.argv[1:] if argv is None else argv)
     record_run(out, command, report, wall)
     print(
-        f"{report.computed} {unit} run, {report.skipped} resumed from {report.path}; "
+        f"{report.computed} {unit} run, {report.skipped} resumed from {report.store}; "
         f"wall time {wall:.1f} s"
     )
     return 0

@@ -1,15 +1,19 @@
 """What an experiment writes: its aggregate CSV, its markdown report and its figure.
 
 Every command ends the same way: the table as a CSV (:func:`write_csv`), a markdown page with a
-title, the table and notes below it (:func:`markdown_report`), and a PNG drawn in
-:func:`saved_figure` (one size convention, one resolution). Fig. 6 and Fig. 7 draw the same kind
-of figure, a solid and a dotted curve against gamma per N: :func:`plot_against_gamma`.
+title, the table and notes below it (:func:`markdown_report`, written with :func:`write_text`),
+and a PNG drawn in :func:`saved_figure` (one size convention, one resolution). Each file is
+written to a temporary file beside it and renamed over the old one (:func:`atomic_path`), so a
+run stopped at any moment leaves the old file or the new one, never half of one. Fig. 6 and
+Fig. 7 draw the same kind of figure, a solid and a dotted curve against gamma per N:
+:func:`plot_against_gamma`.
 """
 
 from __future__ import annotations
 
 import csv
 import os
+import secrets
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -22,7 +26,9 @@ __all__ = [
     "markdown_table",
     "markdown_report",
     "cost_note",
+    "atomic_path",
     "write_csv",
+    "write_text",
     "saved_figure",
     "plot_against_gamma",
 ]
@@ -90,6 +96,44 @@ def cost_note(cost: str, *, otherwise: str = ".") -> str:
     return _COST_NOTES[cost] + ("." if cost == "hops" else otherwise)
 
 
+@contextmanager
+def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """A temporary path beside ``path`` (same suffix) renamed to ``path`` when the block ends.
+
+    Creates the folder. When the block raises, ``path`` is left as it was and the temporary
+    file is removed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from mwnav.experiments.report import atomic_path
+    >>> d = Path(tempfile.mkdtemp())
+    >>> with atomic_path(d / "a.txt") as tmp:
+    ...     _ = tmp.write_text("new")
+    ...     (d / "a.txt").exists()
+    False
+    >>> (d / "a.txt").read_text(), sorted(p.name for p in d.iterdir())
+    ('new', ['a.txt'])
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # Not mkstemp: its files are private (0600); this one gets the usual permissions.
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}-{secrets.token_hex(4)}{path.suffix}")
+    try:
+        yield tmp
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def write_text(path: str | os.PathLike[str], text: str) -> Path:
+    """Write ``text`` to ``path`` through :func:`atomic_path`; returns the path."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+    return Path(path)
+
+
 def write_csv(path: str | os.PathLike[str], rows: Sequence[dict[str, Any]]) -> Path:
     """Write dictionaries with the same keys as a CSV file (the aggregate tables).
 
@@ -103,8 +147,7 @@ def write_csv(path: str | os.PathLike[str], rows: Sequence[dict[str, Any]]) -> P
     8,100.0
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as f:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else [])
         writer.writeheader()
         writer.writerows(rows)
@@ -113,7 +156,7 @@ def write_csv(path: str | os.PathLike[str], rows: Sequence[dict[str, Any]]) -> P
 
 @contextmanager
 def saved_figure(path: str | os.PathLike[str], *, figsize: tuple[float, float]) -> Iterator[Figure]:
-    """A headless matplotlib figure, saved to ``path`` when the block ends.
+    """A headless matplotlib figure, saved to ``path`` (atomically) when the block ends.
 
     Examples
     --------
@@ -130,7 +173,8 @@ def saved_figure(path: str | os.PathLike[str], *, figsize: tuple[float, float]) 
 
     fig = Figure(figsize=figsize, layout="constrained")
     yield fig
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
 
 
 def plot_against_gamma(

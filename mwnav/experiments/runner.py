@@ -1,11 +1,14 @@
-"""Run an experiment's tasks anywhere, append each result as it lands, and resume after a stop.
+"""Run an experiment's tasks anywhere, store each result as it lands, and resume after a stop.
 
 An experiment is a list of :class:`RunTask` records and one module-level function
 ``fn(task) -> dict`` that turns a task into a row of scalars. :func:`run_tasks` runs the tasks
-in-process (``jobs=1``), on local processes (``jobs > 1``, :class:`~concurrent.futures.
-ProcessPoolExecutor`) or on a Dask distributed cluster (``scheduler="tcp://host:port"``). Each row
-is appended to a CSV as soon as its task finishes (and flushed), so an interrupted run loses at
-most the tasks in flight; a rerun with the same file reads it and skips what is done.
+in-process (``jobs=1``), on local processes (``jobs > 1``, :func:`~mwnav.experiments.workers.
+worker_pool`: they never outlive the command) or on a Dask distributed cluster
+(``scheduler="tcp://host:port"``). Each row is stored as soon as its task finishes, in its own
+transaction of the results store beside the CSV (:class:`~mwnav.experiments.store.
+ResultsStore`), so a run stopped at any moment, ``kill -9`` included, loses at most the tasks in
+flight; a rerun skips what is stored. The workers return their rows; this process alone writes.
+At the end the CSV is exported from the store.
 
 Results are identical however the tasks run because each task draws its randomness from
 :attr:`RunTask.seed`, a hash of its own fields, never from the order of execution.
@@ -13,14 +16,13 @@ Results are identical however the tasks run because each task draws its randomne
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import os
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from contextlib import contextmanager
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import as_completed
+from contextlib import closing, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -28,6 +30,8 @@ from typing import Any
 import numpy as np
 
 from mwnav.experiments.report import markdown_table, write_csv  # moved; still importable here
+from mwnav.experiments.store import ResultsMismatch, ResultsStore
+from mwnav.experiments.workers import worker_pool
 from mwnav.test_mode import under_test
 
 __all__ = [
@@ -42,10 +46,6 @@ __all__ = [
 
 Scalar = int | float | str | bool
 _TASK_COLUMNS = ("key", "experiment", "world_seed", "repeat")
-
-
-class ResultsMismatch(ValueError):
-    """The results file in ``--out`` was written by another experiment or other options."""
 
 
 @dataclass(frozen=True)
@@ -99,6 +99,20 @@ class RunTask:
         """A task with keyword parameters (sorted for you)."""
         return cls(experiment, int(world_seed), tuple(sorted(params.items())), int(repeat))
 
+    @classmethod
+    def from_row(cls, row: Mapping[str, Any], params: Sequence[str]) -> RunTask:
+        """The task a results row records, given the names of its parameters.
+
+        Examples
+        --------
+        >>> from mwnav.experiments.runner import RunTask
+        >>> t = RunTask.make("table2", 3, n=8)
+        >>> RunTask.from_row({**t.as_dict(), "tour_cost": 1.0}, ["n"]) == t
+        True
+        """
+        pairs = tuple((k, row[k]) for k in params)
+        return cls(row["experiment"], row["world_seed"], pairs, row["repeat"])
+
     @property
     def key(self) -> str:
         """The canonical identity of the task: the resume key in the CSV."""
@@ -136,14 +150,18 @@ class RunReport:
     Attributes
     ----------
     rows : list of dict
-        One row per task, in the order of the tasks given, as read back from the CSV (so a fresh
-        run and a resumed one give identical rows).
+        One row per task, in the order of the tasks given, as stored (so a fresh run and a
+        resumed one give identical rows).
     computed, skipped : int
-        Tasks run now, and tasks found done in the CSV.
+        Tasks run now, and tasks found done in the store.
     wall : float
         Wall-clock seconds of this call.
     path : Path
-        The CSV file.
+        The CSV export.
+    columns : list of str
+        The columns of the rows.
+    store : Path
+        The results store (``path`` with the suffix ``.sqlite``).
     """
 
     rows: list[dict[str, Scalar]]
@@ -152,50 +170,12 @@ class RunReport:
     wall: float
     path: Path
     columns: list[str] = field(default_factory=list)
+    store: Path | None = None
 
 
 def quiet() -> bool:
     """True when progress bars should stay silent: under test or when stderr is not a terminal."""
     return under_test() or not sys.stderr.isatty()
-
-
-def _parse(text: str) -> Scalar:
-    # CSV holds text: give numbers and booleans back their type (repr of a float round-trips).
-    if text in ("True", "False"):
-        return text == "True"
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
-def _read(path: Path, task_columns: list[str]) -> tuple[list[str], dict[str, dict[str, Scalar]]]:
-    """Header and rows by key of an existing results file (a torn last line is cut off)."""
-    if not path.exists() or path.stat().st_size == 0:
-        return [], {}
-    raw = path.read_bytes()
-    if not raw.endswith(b"\n"):  # a run killed mid-write: drop the partial row, keep the rest
-        raw = raw[: raw.rfind(b"\n") + 1]
-        path.write_bytes(raw)
-    lines = raw.decode().splitlines()
-    if not lines:
-        return [], {}
-    reader = csv.reader(lines)
-    header = next(reader)
-    if header[: len(task_columns)] != task_columns:
-        raise ResultsMismatch(
-            f"{path} has columns {header[: len(task_columns)]} but these tasks have "
-            f"{task_columns}: it was written by another experiment or other options; "
-            "use another --out directory or delete the file"
-        )
-    rows = {}
-    for values in reader:
-        if len(values) == len(header):
-            row = {k: (v if k == "key" else _parse(v)) for k, v in zip(header, values, strict=True)}
-            rows[row["key"]] = row
-    return header, rows
 
 
 @contextmanager
@@ -214,26 +194,25 @@ def _dask_client(address: str) -> Iterator[Any]:
 def _execute(
     fn: Callable[[RunTask], dict], todo: list[RunTask], jobs: int, scheduler: str | None
 ) -> Iterator[tuple[RunTask, dict]]:
-    """Yield (task, result) as tasks finish, on the chosen backend."""
+    """Yield (task, result) as tasks finish, on the chosen backend (close it to stop early)."""
     if scheduler:
         from distributed import as_completed as dask_completed
 
         with _dask_client(scheduler) as client:
             futures = {client.submit(fn, t, pure=False): t for t in todo}
-            for future in dask_completed(futures):
-                yield futures[future], future.result()
+            try:
+                for future in dask_completed(futures):
+                    yield futures[future], future.result()
+            finally:
+                client.cancel(list(futures))
     elif jobs == 1 or len(todo) <= 1:
         for t in todo:
             yield t, fn(t)
     else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        with worker_pool(jobs) as pool:
             futures = {pool.submit(fn, t): t for t in todo}
-            try:
-                for future in as_completed(futures):
-                    yield futures[future], future.result()
-            finally:
-                for future in futures:
-                    future.cancel()
+            for future in as_completed(futures):
+                yield futures[future], future.result()
 
 
 def run_tasks(
@@ -244,8 +223,9 @@ def run_tasks(
     jobs: int = 1,
     scheduler: str | None = None,
     desc: str | None = None,
+    settings: Mapping[str, Any] | None = None,
 ) -> RunReport:
-    """Run the tasks not yet in ``path``, append each result as it finishes, return all rows.
+    """Run the tasks not yet stored, store each result as it finishes, return all rows.
 
     Parameters
     ----------
@@ -254,13 +234,19 @@ def run_tasks(
     fn : callable
         A module-level (picklable) function ``fn(task) -> dict`` of scalar results.
     path : path-like
-        The CSV file; created with its folder when missing, read and extended when present.
+        The CSV export (``OUT/tasks.csv``); the store is beside it with the suffix ``.sqlite``.
+        Both are created with their folder when missing. A CSV without a store (results
+        written before the store existed) is imported into a new store first.
     jobs : int
         Local worker processes (1 runs in this process).
     scheduler : str, optional
         A Dask scheduler address (``tcp://host:port``): the tasks run on that cluster instead.
     desc : str, optional
         Label of the progress bar.
+    settings : mapping, optional
+        What ``fn``'s results depend on besides the tasks' own fields (hashed into each
+        record): a stored record computed under other settings is recomputed, not reused, and a
+        note on stderr says how many.
 
     Examples
     --------
@@ -284,41 +270,59 @@ def run_tasks(
     names = {tuple(k for k, _ in t.params) for t in tasks}
     if len(names) > 1:
         raise ValueError(f"tasks of one run must share their parameter names, got {sorted(names)}")
-    task_columns = list(_TASK_COLUMNS) + (list(next(iter(names))) if names else [])
+    params = list(next(iter(names))) if names else []
+    task_columns = list(_TASK_COLUMNS) + params
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tic = time.perf_counter()
-    header, done = _read(path, task_columns)
-    todo = [t for t in tasks if t.key not in done]
-
-    from tqdm.auto import tqdm
-
-    bar = tqdm(total=len(todo), desc=desc or path.stem, disable=quiet() or not todo, unit="task")
-    with path.open("a", newline="") as f:
-        writer = csv.writer(f)
-        for task, result in _execute(fn, todo, jobs, scheduler):
-            clash = set(result) & set(task_columns)
-            if clash:
-                raise ValueError(f"{fn.__name__} returned {sorted(clash)}: names of task columns")
-            row = {**task.as_dict(), **result}
-            if not header:
-                header = list(row)
-                writer.writerow(header)
-            if list(row) != header:
-                raise ResultsMismatch(
-                    f"task {task.key} returned columns {list(row)[len(task_columns) :]} but "
-                    f"{path} has {header[len(task_columns) :]}: use another --out directory"
-                )
-            writer.writerow([row[k] for k in header])
-            f.flush()  # a row on disk is a task that a rerun will skip
-            bar.update(1)
-    bar.close()
-    _, done = _read(path, task_columns)
+    with ResultsStore(
+        path.with_suffix(".sqlite"),
+        task_columns=task_columns,
+        settings=settings or {},
+        key_of=lambda row: RunTask.from_row(row, params).key,
+        export=path,
+    ) as store:
+        done = store.records()
+        todo = [t for t in tasks if t.key not in done]
+        if store.stale:
+            print(
+                f"note: {store.stale} records in {store.path} were computed under other "
+                "settings: the tasks among them are recomputed, not reused",
+                file=sys.stderr,
+            )
+        _run_into(store, fn, todo, jobs, scheduler, desc or path.stem, task_columns)
+        done = store.records()
+        store.export(path, order=keys)
+        columns = list(store.columns or task_columns)
     return RunReport(
         rows=[done[k] for k in keys],
         computed=len(todo),
         skipped=len(tasks) - len(todo),
         wall=time.perf_counter() - tic,
         path=path,
-        columns=header,
+        columns=columns,
+        store=store.path,
     )
+
+
+def _run_into(
+    store: ResultsStore,
+    fn: Callable[[RunTask], dict],
+    todo: list[RunTask],
+    jobs: int,
+    scheduler: str | None,
+    desc: str,
+    task_columns: list[str],
+) -> None:
+    """Run ``todo`` and store each row as it arrives (this process is the only writer)."""
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=len(todo), desc=desc, disable=quiet() or not todo, unit="task")
+    with closing(_execute(fn, todo, jobs, scheduler)) as results:  # closed: workers stopped
+        for task, result in results:
+            clash = set(result) & set(task_columns)
+            if clash:
+                raise ValueError(f"{fn.__name__} returned {sorted(clash)}: names of task columns")
+            store.put(task.key, {**task.as_dict(), **result})
+            bar.update(1)
+    bar.close()

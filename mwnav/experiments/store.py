@@ -1,0 +1,456 @@
+"""The results store: one SQLite file per ``--out`` folder, one record per task key.
+
+Every experiment and the soak keep their records in ``OUT/tasks.sqlite`` (the standard
+library's :mod:`sqlite3`, write-ahead log). A record is the task key (the PRIMARY KEY), the hash
+of the settings it was computed under and the row as JSON (so numbers, booleans and text come
+back with their type), written in its own transaction: a run killed at any moment leaves every
+finished task stored exactly once and no half record. ``OUT/tasks.csv`` is an export written
+from the store (a temporary file renamed over the old one), never read back while the store is
+there.
+
+Only the process that runs the command writes: worker processes and Dask workers return their
+rows to it (:mod:`mwnav.experiments.workers`), so there is one writer and no lock to share.
+
+What a damaged folder gives:
+
+- a ``tasks.sqlite`` that SQLite cannot read, that fails its integrity check or that misses a
+  table is moved aside to ``tasks.sqlite.damaged``; the records still readable in it and the
+  rows of the last ``tasks.csv`` export are kept, the rest is recomputed, and one warning line
+  names the file;
+- a ``tasks.csv`` imported into a new store (the results committed before the store existed)
+  loses only its damaged lines (torn, unterminated quote, not UTF-8, wrong number of fields, a
+  key that does not match its own columns, text in a numeric column, a key written twice with
+  different values); the file as found is kept as ``tasks.csv.damaged``;
+- a directory in place of either file, an unreadable header or the records of another
+  experiment: :class:`StoreError` (``mwnav`` exit code 2) naming the file.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import shutil
+import sqlite3
+import sys
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from mwnav.cli.checks import UsageError
+from mwnav.experiments.report import atomic_path
+
+__all__ = ["ResultsMismatch", "ResultsStore", "StoreError", "parse_scalar", "settings_hash"]
+
+FORMAT = "mwnav-results 1"
+_SCHEMA = (
+    "CREATE TABLE IF NOT EXISTS meta (name TEXT PRIMARY KEY, value TEXT NOT NULL)",
+    "CREATE TABLE IF NOT EXISTS records (key TEXT PRIMARY KEY, settings TEXT NOT NULL, "
+    "row TEXT NOT NULL)",
+)
+_PLAIN = (bool, int, float, str)
+
+
+class StoreError(UsageError):
+    """The store or the ``tasks.csv`` beside it cannot be used as it is (exit 2, names the file)."""
+
+
+class ResultsMismatch(StoreError):
+    """The results in ``--out`` were written by another experiment or other options."""
+
+
+class _Damaged(Exception):
+    """The store file is there but SQLite cannot use it; the message says why."""
+
+
+def settings_hash(settings: Mapping[str, Any]) -> str:
+    """A short stable hash of the settings records are computed under.
+
+    Examples
+    --------
+    >>> from mwnav.experiments.store import settings_hash
+    >>> settings_hash({"a": 1, "b": "x"}) == settings_hash({"b": "x", "a": 1})
+    True
+    >>> len(settings_hash({}))
+    16
+    """
+    text = json.dumps(dict(settings), sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def parse_scalar(text: str) -> bool | int | float | str:
+    """A CSV cell back to its type: booleans, ints, floats (``repr`` round-trips), else text.
+
+    Examples
+    --------
+    >>> from mwnav.experiments.store import parse_scalar
+    >>> parse_scalar("True"), parse_scalar("3"), parse_scalar("0.5"), parse_scalar("4,4 6,3")
+    (True, 3, 0.5, '4,4 6,3')
+    """
+    if text in ("True", "False"):
+        return text == "True"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _plain(value: Any) -> Any:
+    # numpy scalars (np.float64, np.int64, np.bool_) become the Python scalars JSON knows.
+    if not isinstance(value, _PLAIN) and hasattr(value, "item"):
+        value = value.item()
+    if value is not None and not isinstance(value, _PLAIN):
+        raise ValueError(f"a result must be a scalar (int, float, str, bool), got {value!r}")
+    return value
+
+
+def _kind(value: Any) -> str:
+    if isinstance(value, bool):
+        return "bool"
+    return "number" if isinstance(value, int | float) else "text"
+
+
+def _refuse_directory(path: Path, what: str) -> None:
+    if path.is_dir():
+        raise StoreError(f"{path} is a directory, not {what}: move it away or use another --out")
+
+
+def read_export(
+    path: Path, *, task_columns: Sequence[str], key_of: Callable[[dict], str]
+) -> tuple[list[str], dict[str, dict], list[str]]:
+    """Header, intact rows by key and the damaged lines (a phrase each) of a ``tasks.csv``."""
+    _refuse_directory(path, "a results table")
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        raise StoreError(f"{path}: cannot read it: {err.strerror or err}") from None
+    lines = raw.split(b"\n")
+    problems = [] if lines[-1] == b"" else [f"line {len(lines)} torn"]
+    lines = [x.rstrip(b"\r") for x in lines[:-1]]
+    header = _fields(lines[0]) if lines else None
+    if not lines or header is None or len(set(header)) != len(header) or "key" not in header:
+        raise StoreError(
+            f"{path}: line 1 is not a header of results: fix it, or move the file away to "
+            "recompute its tasks"
+        )
+    if header[: len(task_columns)] != list(task_columns):
+        raise ResultsMismatch(
+            f"{path} has columns {header[: len(task_columns)]} but these tasks have "
+            f"{list(task_columns)}: it was written by another experiment or other options; "
+            "use another --out directory or delete the file"
+        )
+    rows: dict[str, dict] = {}
+    twice: set[str] = set()
+    for number, line in enumerate(lines[1:], start=2):
+        values = _fields(line) if line else []
+        if values is None or (values and len(values) != len(header)):
+            problems.append(f"line {number} unreadable")
+            continue
+        if not values:
+            continue
+        row = {k: v if k == "key" else parse_scalar(v) for k, v in zip(header, values, strict=True)}
+        try:
+            good = key_of(row) == row["key"]
+        except (ValueError, TypeError, KeyError):
+            good = False
+        if not good:
+            problems.append(f"line {number}: key does not match its columns")
+        elif row["key"] in rows and rows[row["key"]] != row:
+            twice.add(row["key"])
+        else:
+            rows[row["key"]] = row
+    for key in twice:
+        del rows[key]
+        problems.append(f"key {key} written twice with different values")
+    problems += _text_in_numbers(rows, header[len(task_columns) :])
+    return header, rows, problems
+
+
+def _fields(line: bytes) -> list[str] | None:
+    """One CSV line's fields, or None when it is not UTF-8 or not a well-formed CSV line."""
+    try:
+        return next(csv.reader([line.decode()], strict=True), [])
+    except (UnicodeDecodeError, csv.Error):
+        return None
+
+
+def _text_in_numbers(rows: dict[str, dict], columns: Sequence[str]) -> list[str]:
+    """Drop rows with text where most rows of a column hold numbers (or booleans)."""
+    problems = []
+    for column in columns:
+        kinds = [_kind(r[column]) for r in rows.values()]
+        major = max(set(kinds), key=kinds.count) if kinds else "text"
+        if major == "text":
+            continue
+        for key in [k for k, r in rows.items() if _kind(r[column]) != major]:
+            problems.append(f"{column} of {key} is {rows.pop(key)[column]!r}")
+    return problems
+
+
+class ResultsStore:
+    """The records of one ``--out`` folder (see the module's notes); use as a context manager.
+
+    Parameters
+    ----------
+    path : path-like
+        The SQLite file (created when missing).
+    task_columns : sequence of str
+        The columns that identify a task (key first); the store refuses records of others.
+    settings : mapping
+        What the records depend on besides the task's own fields; records computed under other
+        settings are not reused (:meth:`records` leaves them out, :attr:`stale` counts them).
+    key_of : callable
+        ``key_of(row) -> str``: the key a row's task columns give, to check imported rows.
+    export : path-like, optional
+        The ``tasks.csv`` beside it: imported when the store is new or damaged.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from mwnav.experiments.store import ResultsStore
+    >>> d = Path(tempfile.mkdtemp())
+    >>> opts = dict(task_columns=["key"], settings={"n": 1}, key_of=lambda r: r["key"])
+    >>> with ResultsStore(d / "tasks.sqlite", **opts) as store:
+    ...     store.put("a", {"key": "a", "cost": 3.5})
+    ...     store.put("a", {"key": "a", "cost": 3.5})  # the same key replaces, never duplicates
+    >>> with ResultsStore(d / "tasks.sqlite", **opts) as store:
+    ...     store.records(), store.export(d / "tasks.csv", order=["a"]).read_text()
+    ({'a': {'key': 'a', 'cost': 3.5}}, 'key,cost\\na,3.5\\n')
+    >>> with ResultsStore(d / "tasks.sqlite", **{**opts, "settings": {"n": 2}}) as store:
+    ...     store.records(), store.stale
+    ({}, 1)
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        task_columns: Sequence[str],
+        settings: Mapping[str, Any],
+        key_of: Callable[[dict], str],
+        export: str | Path | None = None,
+    ) -> None:
+        self.path = Path(path)
+        self.task_columns = list(task_columns)
+        self.settings = settings_hash(settings)
+        self._key_of = key_of
+        self._export = Path(export) if export is not None else None
+        _refuse_directory(self.path, "a results store")
+        self._db: sqlite3.Connection | None = None
+        try:
+            self._db = self._connect(self.path)
+            found = self._check()
+        except _Damaged as err:
+            self._recover(str(err))
+        else:
+            if found is None:
+                header, records = self._import_export()
+                self._create(records, columns=header)
+        self._check_task_columns()
+        self.columns: list[str] | None = self._meta("columns")
+        self._stored = self._load()
+        self.stale = sum(1 for s, _ in self._stored.values() if s != self.settings)
+
+    # --- opening, checking, recovering -------------------------------------------------------
+    @staticmethod
+    def _connect(path: Path) -> sqlite3.Connection:
+        db = sqlite3.connect(path, timeout=30, isolation_level=None)
+        try:
+            db.execute("PRAGMA journal_mode=WAL")
+            db.execute("PRAGMA synchronous=NORMAL")  # a killed process loses no commit in WAL
+        except sqlite3.DatabaseError as err:
+            db.close()
+            raise _Damaged(str(err)) from None
+        return db
+
+    def _check(self) -> dict | None:
+        """The meta table when the store is sound; None when it is empty (new)."""
+        try:
+            tables = {r[0] for r in self._db.execute("SELECT name FROM sqlite_master")}
+            if not tables & {"meta", "records"}:
+                return None
+            if {"meta", "records"} - tables:
+                raise _Damaged(f"table {sorted({'meta', 'records'} - tables)[0]} missing")
+            (ok,) = self._db.execute("PRAGMA quick_check").fetchone()
+            if ok != "ok":
+                raise _Damaged(ok)
+            meta = dict(self._db.execute("SELECT name, value FROM meta"))
+        except sqlite3.DatabaseError as err:
+            raise _Damaged(str(err)) from None
+        if meta.get("format") != json.dumps(FORMAT) or "task_columns" not in meta:
+            raise _Damaged("not a results store of this format")
+        return meta
+
+    def _create(self, records: Iterable[tuple[str, str, dict]], *, columns: list | None) -> None:
+        """Schema, meta and the imported records: one transaction, so a kill leaves none of it."""
+        with self._transaction():
+            for statement in _SCHEMA:
+                self._db.execute(statement)
+            meta = {"format": FORMAT, "task_columns": self.task_columns, "columns": columns}
+            self._db.executemany(
+                "INSERT OR REPLACE INTO meta VALUES (?, ?)",
+                [(k, json.dumps(v)) for k, v in meta.items()],
+            )
+            self._db.executemany(
+                "INSERT OR REPLACE INTO records VALUES (?, ?, ?)",
+                [(key, s, json.dumps(row)) for key, s, row in records],
+            )
+
+    def _import_export(
+        self, *, quiet: bool = False
+    ) -> tuple[list[str] | None, list[tuple[str, str, dict]]]:
+        """Header and intact rows of the ``tasks.csv`` beside the store, with these settings."""
+        if self._export is None or not self._export.exists():
+            return None, []
+        header, rows, problems = read_export(
+            self._export, task_columns=self.task_columns, key_of=self._key_of
+        )
+        if problems and not quiet:
+            damaged = self._export.with_name(self._export.name + ".damaged")
+            shutil.copyfile(self._export, damaged)
+            more = f" and {len(problems) - 1} more" if len(problems) > 1 else ""
+            _warn(
+                f"{self._export}: {len(problems)} damaged lines dropped ({problems[0]}{more}); "
+                f"kept {len(rows)} rows, the rest is recomputed; the file as found is in "
+                f"{damaged.name}"
+            )
+        return header, [(key, self.settings, row) for key, row in rows.items()]
+
+    def _recover(self, reason: str) -> None:
+        """Move the damaged file aside; a new store of what it and the export still hold."""
+        saved = self._salvage()
+        aside = self.path.with_name(self.path.name + ".damaged")
+        for suffix in ("", "-wal", "-shm"):
+            part = Path(f"{self.path}{suffix}")
+            if part.exists():
+                part.replace(f"{aside}{suffix}")
+        self._db = self._connect(self.path)
+        try:
+            header, imported = self._import_export(quiet=True)
+        except StoreError:  # the export is damaged too: keep what the store held
+            header, imported = None, []
+        merged = {key: (key, s, row) for key, s, row in imported}
+        merged.update({key: (key, s, row) for key, (s, row) in saved.items()})
+        if header is None and saved:
+            header = list(next(iter(saved.values()))[1])
+        self._create(merged.values(), columns=header)
+        export = self._export.name if self._export else "the export"
+        _warn(
+            f"{self.path} is damaged ({' '.join(reason.split())}): kept {len(merged)} intact "
+            f"records ({len(saved)} from it, the others from {export}), the rest is "
+            f"recomputed; the file as found is in {aside.name}"
+        )
+
+    def _salvage(self) -> dict[str, tuple[str, dict]]:
+        """The records still readable in the damaged store, each checked against its key."""
+        saved: dict[str, tuple[str, dict]] = {}
+        if self._db is None:
+            return saved
+        try:
+            rows = list(self._db.execute("SELECT key, settings, row FROM records"))
+        except sqlite3.DatabaseError:
+            rows = []
+        finally:
+            self._db.close()
+        for key, s, text in rows:
+            try:
+                row = json.loads(text)
+                if isinstance(row, dict) and self._key_of(row) == key == row.get("key"):
+                    saved[key] = (s, row)
+            except (ValueError, TypeError, KeyError):
+                continue
+        return saved
+
+    def _check_task_columns(self) -> None:
+        found = self._meta("task_columns")
+        if found != self.task_columns:
+            raise ResultsMismatch(
+                f"{self.path} holds tasks with columns {found} but these tasks have "
+                f"{self.task_columns}: it was written by another experiment or other options; "
+                "use another --out directory or delete the file"
+            )
+
+    def _meta(self, name: str) -> Any:
+        row = self._db.execute("SELECT value FROM meta WHERE name = ?", (name,)).fetchone()
+        return json.loads(row[0]) if row else None
+
+    def _load(self) -> dict[str, tuple[str, dict]]:
+        try:
+            rows = self._db.execute("SELECT key, settings, row FROM records")
+            return {key: (s, json.loads(text)) for key, s, text in rows}
+        except (sqlite3.DatabaseError, ValueError) as err:
+            raise StoreError(
+                f"{self.path} became unreadable ({err}): run the command again to recover it"
+            ) from None
+
+    def _transaction(self) -> Any:
+        return _Transaction(self._db)
+
+    # --- the public side ---------------------------------------------------------------------
+    def records(self) -> dict[str, dict]:
+        """Rows by key of the records computed under this store's settings."""
+        return {key: row for key, (s, row) in self._stored.items() if s == self.settings}
+
+    def put(self, key: str, row: Mapping[str, Any]) -> None:
+        """Store one record in its own transaction (replacing any record of the same key)."""
+        row = {k: _plain(v) for k, v in row.items()}
+        if self.columns is not None and list(row) != self.columns:
+            n = len(self.task_columns)
+            raise ResultsMismatch(
+                f"task {key} returned columns {list(row)[n:]} but {self.path} has "
+                f"{self.columns[n:]}: use another --out directory"
+            )
+        with self._transaction():
+            if self.columns is None:
+                self._db.execute(
+                    "INSERT OR REPLACE INTO meta VALUES ('columns', ?)", (json.dumps(list(row)),)
+                )
+            self._db.execute(
+                "INSERT OR REPLACE INTO records VALUES (?, ?, ?)",
+                (key, self.settings, json.dumps(row)),
+            )
+        self.columns = self.columns or list(row)
+        self._stored[key] = (self.settings, row)
+
+    def export(self, path: str | Path, *, order: Sequence[str] = ()) -> Path:
+        """Write every record as CSV (keys in ``order`` first, then the others by key)."""
+        path = Path(path)
+        _refuse_directory(path, "a results table")
+        first = [k for k in dict.fromkeys(order) if k in self._stored]
+        keys = first + sorted(set(self._stored) - set(first))
+        with atomic_path(path) as tmp, tmp.open("w", newline="") as f:
+            writer = csv.writer(f)
+            if self.columns:
+                writer.writerow(self.columns)
+                writer.writerows([self._stored[k][1].get(c) for c in self.columns] for k in keys)
+        return path
+
+    def close(self) -> None:
+        """Close the database (the write-ahead log is folded back into the file)."""
+        self._db.close()
+
+    def __enter__(self) -> ResultsStore:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class _Transaction:
+    """``BEGIN IMMEDIATE`` ... ``COMMIT`` (``ROLLBACK`` on an exception) on an autocommit link."""
+
+    def __init__(self, db: sqlite3.Connection) -> None:
+        self._db = db
+
+    def __enter__(self) -> None:
+        self._db.execute("BEGIN IMMEDIATE")
+
+    def __exit__(self, kind: object, *rest: object) -> None:
+        self._db.execute("ROLLBACK" if kind else "COMMIT")
+
+
+def _warn(message: str) -> None:
+    print(f"warning: {message}", file=sys.stderr)
