@@ -253,6 +253,18 @@ def test_a_directory_in_place_of_tasks_csv_is_named_exit_2(tmp_path, capsys):
     assert code == 2 and str(tmp_path / "tasks.csv") in err and "directory" in err
 
 
+def test_a_damaged_runs_log_is_skipped_and_a_directory_named(clean, tmp_path, capsys):
+    out = _copy(clean, tmp_path)
+    with (out / "runs.jsonl").open("ab") as f:
+        f.write(b'{"command": "mwnav table2", "comm\xff\n[1, 2]\n')  # torn, not UTF-8, a list
+    code, text, err = _rerun(out, capsys)
+    assert (code, err) == (0, "") and f"0 tasks run, {N_SMALL} resumed" in text
+    (out / "runs.jsonl").unlink()
+    (out / "runs.jsonl").mkdir()
+    code, text, err = _rerun(out, capsys)
+    assert code == 2 and str(out / "runs.jsonl") in err
+
+
 def test_results_of_another_experiment_are_refused_exit_2(clean, tmp_path, capsys):
     out = _copy(clean, tmp_path)
     code = cli_main(["fig7", "--waypoints", "6", "--worlds", "1", "--out", str(out)])

@@ -23,6 +23,7 @@ from pathlib import Path
 
 from mwnav.cli.checks import (
     MAX_JOBS,
+    UsageError,
     float_range,
     int_range,
     one_line_errors,
@@ -280,6 +281,20 @@ def cpu_model() -> str:
     return platform.processor() or platform.machine()
 
 
+def _earlier_runs(path: Path) -> list[dict]:
+    """The entries of ``runs.jsonl`` (provenance only: a damaged line is skipped, not fatal)."""
+    entries = []
+    lines = path.read_bytes().decode(errors="replace").splitlines() if path.exists() else []
+    for line in lines:
+        try:
+            entry = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(entry, dict) and {"commit", "uncommitted"} <= set(entry):
+            entries.append({**entry, "uncommitted": list(entry["uncommitted"] or [])})
+    return entries
+
+
 def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wall: float) -> dict:
     """Append this run's provenance to ``out/runs.jsonl`` and warn if the code has moved on.
 
@@ -288,7 +303,9 @@ def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wal
     note on stderr says to delete the folder to recompute.
     """
     path = Path(out) / "runs.jsonl"
-    earlier = [json.loads(x) for x in path.read_text().splitlines() if x] if path.exists() else []
+    if path.is_dir():
+        raise UsageError(f"{path} is a directory, not the runs' log: move it away")
+    earlier = _earlier_runs(path)
     dirty = _git("status", "--porcelain", "--", ":/mwnav").splitlines()
     entry = {
         "command": command,
@@ -301,7 +318,7 @@ def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wal
         "resumed": report.skipped,
         "wall_s": round(wall, 1),
     }
-    stale = {(e["commit"], tuple(e["uncommitted"])) for e in earlier if e["computed"]}
+    stale = {(e["commit"], tuple(e["uncommitted"])) for e in earlier if e.get("computed")}
     stale.discard((entry["commit"], tuple(entry["uncommitted"])))
     if report.skipped and stale:
         print(

@@ -18,9 +18,8 @@ What a damaged folder gives:
   rows of the last ``tasks.csv`` export are kept, the rest is recomputed, and one warning line
   names the file;
 - a ``tasks.csv`` imported into a new store (the results committed before the store existed)
-  loses only its damaged lines (torn, unterminated quote, not UTF-8, wrong number of fields, a
-  key that does not match its own columns, text in a numeric column, a key written twice with
-  different values); the file as found is kept as ``tasks.csv.damaged``;
+  loses only its damaged lines (:func:`~mwnav.experiments.tasks_csv.read_export` says which);
+  the file as found is kept as ``tasks.csv.damaged``;
 - a directory in place of either file, an unreadable header or the records of another
   experiment: :class:`StoreError` (``mwnav`` exit code 2) naming the file.
 """
@@ -37,10 +36,15 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from mwnav.cli.checks import UsageError
 from mwnav.experiments.report import atomic_path
+from mwnav.experiments.tasks_csv import (
+    ResultsMismatch,
+    StoreError,
+    read_export,
+    refuse_directory,
+)
 
-__all__ = ["ResultsMismatch", "ResultsStore", "StoreError", "parse_scalar", "settings_hash"]
+__all__ = ["ResultsMismatch", "ResultsStore", "StoreError", "settings_hash"]
 
 FORMAT = "mwnav-results 1"
 _SCHEMA = (
@@ -49,14 +53,6 @@ _SCHEMA = (
     "row TEXT NOT NULL)",
 )
 _PLAIN = (bool, int, float, str)
-
-
-class StoreError(UsageError):
-    """The store or the ``tasks.csv`` beside it cannot be used as it is (exit 2, names the file)."""
-
-
-class ResultsMismatch(StoreError):
-    """The results in ``--out`` were written by another experiment or other options."""
 
 
 class _Damaged(Exception):
@@ -78,25 +74,6 @@ def settings_hash(settings: Mapping[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def parse_scalar(text: str) -> bool | int | float | str:
-    """A CSV cell back to its type: booleans, ints, floats (``repr`` round-trips), else text.
-
-    Examples
-    --------
-    >>> from mwnav.experiments.store import parse_scalar
-    >>> parse_scalar("True"), parse_scalar("3"), parse_scalar("0.5"), parse_scalar("4,4 6,3")
-    (True, 3, 0.5, '4,4 6,3')
-    """
-    if text in ("True", "False"):
-        return text == "True"
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
 def _plain(value: Any) -> Any:
     # numpy scalars (np.float64, np.int64, np.bool_) become the Python scalars JSON knows.
     if not isinstance(value, _PLAIN) and hasattr(value, "item"):
@@ -104,89 +81,6 @@ def _plain(value: Any) -> Any:
     if value is not None and not isinstance(value, _PLAIN):
         raise ValueError(f"a result must be a scalar (int, float, str, bool), got {value!r}")
     return value
-
-
-def _kind(value: Any) -> str:
-    if isinstance(value, bool):
-        return "bool"
-    return "number" if isinstance(value, int | float) else "text"
-
-
-def _refuse_directory(path: Path, what: str) -> None:
-    if path.is_dir():
-        raise StoreError(f"{path} is a directory, not {what}: move it away or use another --out")
-
-
-def read_export(
-    path: Path, *, task_columns: Sequence[str], key_of: Callable[[dict], str]
-) -> tuple[list[str], dict[str, dict], list[str]]:
-    """Header, intact rows by key and the damaged lines (a phrase each) of a ``tasks.csv``."""
-    _refuse_directory(path, "a results table")
-    try:
-        raw = path.read_bytes()
-    except OSError as err:
-        raise StoreError(f"{path}: cannot read it: {err.strerror or err}") from None
-    lines = raw.split(b"\n")
-    problems = [] if lines[-1] == b"" else [f"line {len(lines)} torn"]
-    lines = [x.rstrip(b"\r") for x in lines[:-1]]
-    header = _fields(lines[0]) if lines else None
-    if not lines or header is None or len(set(header)) != len(header) or "key" not in header:
-        raise StoreError(
-            f"{path}: line 1 is not a header of results: fix it, or move the file away to "
-            "recompute its tasks"
-        )
-    if header[: len(task_columns)] != list(task_columns):
-        raise ResultsMismatch(
-            f"{path} has columns {header[: len(task_columns)]} but these tasks have "
-            f"{list(task_columns)}: it was written by another experiment or other options; "
-            "use another --out directory or delete the file"
-        )
-    rows: dict[str, dict] = {}
-    twice: set[str] = set()
-    for number, line in enumerate(lines[1:], start=2):
-        values = _fields(line) if line else []
-        if values is None or (values and len(values) != len(header)):
-            problems.append(f"line {number} unreadable")
-            continue
-        if not values:
-            continue
-        row = {k: v if k == "key" else parse_scalar(v) for k, v in zip(header, values, strict=True)}
-        try:
-            good = key_of(row) == row["key"]
-        except (ValueError, TypeError, KeyError):
-            good = False
-        if not good:
-            problems.append(f"line {number}: key does not match its columns")
-        elif row["key"] in rows and rows[row["key"]] != row:
-            twice.add(row["key"])
-        else:
-            rows[row["key"]] = row
-    for key in twice:
-        del rows[key]
-        problems.append(f"key {key} written twice with different values")
-    problems += _text_in_numbers(rows, header[len(task_columns) :])
-    return header, rows, problems
-
-
-def _fields(line: bytes) -> list[str] | None:
-    """One CSV line's fields, or None when it is not UTF-8 or not a well-formed CSV line."""
-    try:
-        return next(csv.reader([line.decode()], strict=True), [])
-    except (UnicodeDecodeError, csv.Error):
-        return None
-
-
-def _text_in_numbers(rows: dict[str, dict], columns: Sequence[str]) -> list[str]:
-    """Drop rows with text where most rows of a column hold numbers (or booleans)."""
-    problems = []
-    for column in columns:
-        kinds = [_kind(r[column]) for r in rows.values()]
-        major = max(set(kinds), key=kinds.count) if kinds else "text"
-        if major == "text":
-            continue
-        for key in [k for k, r in rows.items() if _kind(r[column]) != major]:
-            problems.append(f"{column} of {key} is {rows.pop(key)[column]!r}")
-    return problems
 
 
 class ResultsStore:
@@ -238,7 +132,9 @@ class ResultsStore:
         self.settings = settings_hash(settings)
         self._key_of = key_of
         self._export = Path(export) if export is not None else None
-        _refuse_directory(self.path, "a results store")
+        refuse_directory(self.path, "a results store")
+        if self._export is not None:
+            refuse_directory(self._export, "a results table")
         self._db: sqlite3.Connection | None = None
         try:
             self._db = self._connect(self.path)
@@ -249,9 +145,13 @@ class ResultsStore:
             if found is None:
                 header, records = self._import_export()
                 self._create(records, columns=header)
-        self._check_task_columns()
-        self.columns: list[str] | None = self._meta("columns")
-        self._stored = self._load()
+        try:
+            self._check_task_columns()
+            self.columns: list[str] | None = self._meta("columns")
+            self._stored = self._load()
+        except BaseException:
+            self.close()
+            raise
         self.stale = sum(1 for s, _ in self._stored.values() if s != self.settings)
 
     # --- opening, checking, recovering -------------------------------------------------------
@@ -418,7 +318,7 @@ class ResultsStore:
     def export(self, path: str | Path, *, order: Sequence[str] = ()) -> Path:
         """Write every record as CSV (keys in ``order`` first, then the others by key)."""
         path = Path(path)
-        _refuse_directory(path, "a results table")
+        refuse_directory(path, "a results table")
         first = [k for k in dict.fromkeys(order) if k in self._stored]
         keys = first + sorted(set(self._stored) - set(first))
         with atomic_path(path) as tmp, tmp.open("w", newline="") as f:
