@@ -261,8 +261,9 @@ def test_a_damaged_runs_log_is_skipped_and_a_directory_named(clean, tmp_path, ca
     assert (code, err) == (0, "") and f"0 tasks run, {N_SMALL} resumed" in text
     (out / "runs.jsonl").unlink()
     (out / "runs.jsonl").mkdir()
+    (out / "tasks.sqlite").unlink()  # so that a task would run if the check came late
     code, text, err = _rerun(out, capsys)
-    assert code == 2 and str(out / "runs.jsonl") in err
+    assert code == 2 and str(out / "runs.jsonl") in err and "tasks run" not in text
 
 
 def test_results_of_another_experiment_are_refused_exit_2(clean, tmp_path, capsys):

@@ -41,7 +41,7 @@ from mwnav.cli.checks import (
     output_dir,
     scheduler_address,
 )
-from mwnav.experiments.command import record_run
+from mwnav.experiments.command import record_run, runs_log
 from mwnav.experiments.report import write_csv, write_text
 from mwnav.experiments.runner import RunTask, Scalar, run_tasks
 from mwnav.sim.faults import FAULT_PRESETS
@@ -277,6 +277,7 @@ def main(argv: list[str] | None = None) -> int:
     tasks = soak_tasks(
         seeds, noises, solver=args.solver, timeout=args.timeout, world=world, faults=faults
     )
+    runs_log(args.out)
     report = run_tasks(
         tasks, run_mission, args.out / "tasks.csv", jobs=args.jobs, scheduler=args.scheduler,
         desc="soak", settings={"world": _WORLDS[world]},  # the shape a world_kind names

@@ -47,6 +47,7 @@ __all__ = [
     "world_seeds",
     "run_experiment",
     "record_run",
+    "runs_log",
 ]
 
 GAMMAS = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)  # the gammas of Fig. 6 and Fig. 7 by default
@@ -235,6 +236,7 @@ def run_experiment(
     """
     tic = time.perf_counter()
     out = Path(args.out)
+    runs_log(out)
     report = run_tasks(
         tasks,
         run_task,
@@ -281,6 +283,17 @@ def cpu_model() -> str:
     return platform.processor() or platform.machine()
 
 
+def runs_log(out: str | os.PathLike[str]) -> Path:
+    """``out/runs.jsonl``; :class:`~mwnav.cli.checks.UsageError` if a directory is in its place.
+
+    Called before a run starts as well, so that this is found before any work.
+    """
+    path = Path(out) / "runs.jsonl"
+    if path.is_dir():
+        raise UsageError(f"{path} is a directory, not the runs' log: move it away")
+    return path
+
+
 def _earlier_runs(path: Path) -> list[dict]:
     """The entries of ``runs.jsonl`` (provenance only: a damaged line is skipped, not fatal)."""
     entries = []
@@ -302,9 +315,7 @@ def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wal
     with uncommitted changes), their rows may differ from what this code would compute, so a
     note on stderr says to delete the folder to recompute.
     """
-    path = Path(out) / "runs.jsonl"
-    if path.is_dir():
-        raise UsageError(f"{path} is a directory, not the runs' log: move it away")
+    path = runs_log(out)
     earlier = _earlier_runs(path)
     dirty = _git("status", "--porcelain", "--", ":/mwnav").splitlines()
     entry = {
