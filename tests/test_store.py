@@ -79,7 +79,7 @@ def _rerun(out: Path, capsys) -> tuple[int, str, str]:
 # --- kill -9 at any moment ---------------------------------------------------------------------
 @pytest.mark.slow
 def test_kill_9_at_any_moment_leaves_one_record_per_task(tmp_path, clean):
-    argv = ["table2", "--waypoints", "10", "11", "--worlds", "3", "--repeats", "4"]
+    argv = ["table2", "--waypoints", "10", "11", "--worlds", "3", "--repeats", "4", "--jobs", "2"]
     total = 2 * 3 * (3 + 4)  # a few seconds of tasks
     out = tmp_path / "killed"
     store = out / "tasks.sqlite"
@@ -108,8 +108,8 @@ def test_kill_9_at_any_moment_leaves_one_record_per_task(tmp_path, clean):
     )
     assert done.returncode == 0, done.stderr
     assert _records(out) == (total, total)
-    fresh = tmp_path / "fresh"
-    assert cli_main([*argv, "--out", str(fresh)]) == 0
+    fresh = tmp_path / "fresh"  # in this process, one task after the other
+    assert cli_main([*argv[:-2], "--out", str(fresh)]) == 0
     assert _rows(out / "tasks.csv") == _rows(fresh / "tasks.csv")
     assert _rows(out / "table2.csv") == _rows(fresh / "table2.csv")
 
