@@ -165,6 +165,21 @@ def test_records_of_a_damaged_store_are_kept_when_the_export_is_gone(clean, tmp_
     assert f"0 tasks run, {N_SMALL} resumed" in text
 
 
+def test_a_truncated_store_without_an_export_keeps_the_records_before_the_cut(tmp_path, capsys):
+    opts = dict(task_columns=["key"], settings={}, key_of=lambda r: r["key"])
+    rows = {f"k{i:04d}": {"key": f"k{i:04d}", "x": i / 7, "note": "n" * 200} for i in range(400)}
+    with ResultsStore(tmp_path / "s.sqlite", **opts) as store:
+        for key, row in rows.items():
+            store.put(key, row)
+    data = (tmp_path / "s.sqlite").read_bytes()
+    assert len(data) > 20 * 4096  # the log was folded in when the store closed
+    (tmp_path / "s.sqlite").write_bytes(data[: len(data) // 2])
+    with ResultsStore(tmp_path / "s.sqlite", **opts) as store:
+        kept = store.records()
+    assert "is damaged" in capsys.readouterr().err
+    assert 50 < len(kept) < 400 and all(rows[k] == row for k, row in kept.items())
+
+
 def test_records_under_other_settings_are_recomputed_and_said(tmp_path, capsys):
     tasks = [
         RunTask.make("table2", s, method="greedy", n=6, gamma=0.0, cost="hops") for s in (1, 2)

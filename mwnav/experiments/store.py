@@ -32,6 +32,7 @@ import json
 import shutil
 import sqlite3
 import sys
+import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -221,12 +222,16 @@ class ResultsStore:
 
     def _recover(self, reason: str) -> None:
         """Move the damaged file aside; a new store of what it and the export still hold."""
-        saved = self._salvage()
+        if self._db is not None:
+            self._db.close()
         aside = self.path.with_name(self.path.name + ".damaged")
         for suffix in ("", "-wal", "-shm"):
             part = Path(f"{self.path}{suffix}")
             if part.exists():
                 part.replace(f"{aside}{suffix}")
+            else:
+                Path(f"{aside}{suffix}").unlink(missing_ok=True)
+        saved = self._salvage(aside)
         self._db = self._connect(self.path)
         try:
             header, imported = self._import_export(quiet=True)
@@ -244,17 +249,22 @@ class ResultsStore:
             f"recomputed; the file as found is in {aside.name}"
         )
 
-    def _salvage(self) -> dict[str, tuple[str, dict]]:
-        """The records still readable in the damaged store, each checked against its key."""
+    def _salvage(self, damaged: Path) -> dict[str, tuple[str, dict]]:
+        """The records still readable in a damaged store, each checked against its key."""
         saved: dict[str, tuple[str, dict]] = {}
-        if self._db is None:
-            return saved
-        try:
-            rows = list(self._db.execute("SELECT key, settings, row FROM records"))
-        except sqlite3.DatabaseError:
-            rows = []
-        finally:
-            self._db.close()
+        with tempfile.TemporaryDirectory(dir=self.path.parent, prefix=".salvage-") as tmp:
+            copy = Path(tmp) / "copy.sqlite"
+            _copy_with_true_size(damaged, copy)
+            if Path(f"{damaged}-wal").exists():
+                shutil.copyfile(f"{damaged}-wal", f"{copy}-wal")
+            try:
+                db = sqlite3.connect(copy, isolation_level=None)
+            except sqlite3.DatabaseError:
+                return saved
+            try:
+                rows = _readable_rows(db)
+            finally:
+                db.close()
         for key, s, text in rows:
             try:
                 row = json.loads(text)
@@ -350,6 +360,46 @@ class _Transaction:
 
     def __exit__(self, kind: object, *rest: object) -> None:
         self._db.execute("ROLLBACK" if kind else "COMMIT")
+
+
+def _copy_with_true_size(source: Path, target: Path) -> None:
+    """Copy a database file; a truncated one gets the page count its length gives.
+
+    SQLite trusts the page count in the header and calls the whole file malformed when pages
+    are missing at its end; with the count of the pages present, the pages before the cut read.
+    """
+    data = bytearray(source.read_bytes())
+    if data[:16] == b"SQLite format 3\x00" and len(data) >= 100:
+        size = int.from_bytes(data[16:18], "big")
+        page = 65536 if size == 1 else size
+        if page >= 512:
+            data[28:32] = (len(data) // page).to_bytes(4, "big")
+    target.write_bytes(bytes(data))
+
+
+def _readable_rows(db: sqlite3.Connection, *, probe: int = 10_000) -> list[tuple]:
+    """The records a damaged database still gives: a scan, then one rowid at a time past it."""
+    rows: list[tuple] = []
+    query = "SELECT rowid, key, settings, row FROM records"
+    try:
+        for row in db.execute(query):
+            rows.append(row)
+        return [r[1:] for r in rows]
+    except sqlite3.DatabaseError:
+        pass  # a page the scan needed is gone: try each rowid the scan did not reach
+    last = rows[-1][0] if rows else 0
+    try:
+        top = int(db.execute("SELECT max(rowid) FROM records").fetchone()[0] or 0)
+    except sqlite3.DatabaseError:
+        top = last + probe
+    for rowid in range(last + 1, top + 1):
+        try:
+            row = db.execute(query + " WHERE rowid = ?", (rowid,)).fetchone()
+        except sqlite3.DatabaseError:
+            continue
+        if row is not None:
+            rows.append(row)
+    return [r[1:] for r in rows]
 
 
 def _warn(message: str) -> None:
