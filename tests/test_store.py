@@ -17,7 +17,7 @@ import pytest
 from mwnav.cli.main import main as cli_main
 from mwnav.experiments import table2
 from mwnav.experiments.runner import RunTask, run_tasks
-from mwnav.experiments.store import ResultsStore
+from mwnav.experiments.store import ResultsStore, StoreError
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ["table2", "--waypoints", "6", "7", "--worlds", "2", "--repeats", "2"]
@@ -178,6 +178,22 @@ def test_a_truncated_store_without_an_export_keeps_the_records_before_the_cut(tm
         kept = store.records()
     assert "is damaged" in capsys.readouterr().err
     assert 50 < len(kept) < 400 and all(rows[k] == row for k, row in kept.items())
+
+
+def test_a_store_busy_in_another_run_is_named_not_taken_for_damage(tmp_path):
+    opts = dict(task_columns=["key"], settings={}, key_of=lambda r: r["key"], timeout=0.2)
+    with ResultsStore(tmp_path / "s.sqlite", **opts) as store:
+        store.put("a", {"key": "a", "x": 1})
+        other = sqlite3.connect(tmp_path / "s.sqlite", isolation_level=None)
+        other.execute("BEGIN IMMEDIATE")  # another run writing
+        with pytest.raises(StoreError, match="s.sqlite: cannot use it .*database is locked"):
+            store.put("b", {"key": "b", "x": 2})
+        other.execute("ROLLBACK")
+        other.close()
+        store.put("b", {"key": "b", "x": 2})
+    with ResultsStore(tmp_path / "s.sqlite", **opts) as store:
+        assert sorted(store.records()) == ["a", "b"]
+    assert not list(tmp_path.glob("*.damaged"))
 
 
 def test_records_under_other_settings_are_recomputed_and_said(tmp_path, capsys):

@@ -33,7 +33,8 @@ import shutil
 import sqlite3
 import sys
 import tempfile
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -100,6 +101,8 @@ class ResultsStore:
         ``key_of(row) -> str``: the key a row's task columns give, to check imported rows.
     export : path-like, optional
         The ``tasks.csv`` beside it: imported when the store is new or damaged.
+    timeout : float
+        Seconds to wait for another process writing the store before giving up.
 
     Examples
     --------
@@ -127,8 +130,10 @@ class ResultsStore:
         settings: Mapping[str, Any],
         key_of: Callable[[dict], str],
         export: str | Path | None = None,
+        timeout: float = 30.0,
     ) -> None:
         self.path = Path(path)
+        self._timeout = timeout
         self.task_columns = list(task_columns)
         self.settings = settings_hash(settings)
         self._key_of = key_of
@@ -156,14 +161,18 @@ class ResultsStore:
         self.stale = sum(1 for s, _ in self._stored.values() if s != self.settings)
 
     # --- opening, checking, recovering -------------------------------------------------------
-    @staticmethod
-    def _connect(path: Path) -> sqlite3.Connection:
-        db = sqlite3.connect(path, timeout=30, isolation_level=None)
+    def _connect(self, path: Path) -> sqlite3.Connection:
+        try:
+            db = sqlite3.connect(path, timeout=self._timeout, isolation_level=None)
+        except sqlite3.Error as err:
+            raise _unusable(path, err) from None
         try:
             db.execute("PRAGMA journal_mode=WAL")
             db.execute("PRAGMA synchronous=NORMAL")  # a killed process loses no commit in WAL
         except sqlite3.DatabaseError as err:
             db.close()
+            if isinstance(err, sqlite3.OperationalError):  # locked, read-only, no space: not damage
+                raise _unusable(path, err) from None
             raise _Damaged(str(err)) from None
         return db
 
@@ -179,6 +188,8 @@ class ResultsStore:
             if ok != "ok":
                 raise _Damaged(ok)
             meta = dict(self._db.execute("SELECT name, value FROM meta"))
+        except sqlite3.OperationalError as err:
+            raise _unusable(self.path, err) from None
         except sqlite3.DatabaseError as err:
             raise _Damaged(str(err)) from None
         if meta.get("format") != json.dumps(FORMAT) or "task_columns" not in meta:
@@ -296,8 +307,20 @@ class ResultsStore:
                 f"{self.path} became unreadable ({err}): run the command again to recover it"
             ) from None
 
-    def _transaction(self) -> Any:
-        return _Transaction(self._db)
+    @contextmanager
+    def _transaction(self) -> Iterator[None]:
+        """``BEGIN IMMEDIATE`` ... ``COMMIT``, or ``ROLLBACK`` when the block raises."""
+        try:
+            self._db.execute("BEGIN IMMEDIATE")
+            try:
+                yield
+            except BaseException:
+                if self._db.in_transaction:
+                    self._db.execute("ROLLBACK")
+                raise
+            self._db.execute("COMMIT")
+        except sqlite3.Error as err:
+            raise _unusable(self.path, err) from None
 
     # --- the public side ---------------------------------------------------------------------
     def records(self) -> dict[str, dict]:
@@ -349,17 +372,12 @@ class ResultsStore:
         self.close()
 
 
-class _Transaction:
-    """``BEGIN IMMEDIATE`` ... ``COMMIT`` (``ROLLBACK`` on an exception) on an autocommit link."""
-
-    def __init__(self, db: sqlite3.Connection) -> None:
-        self._db = db
-
-    def __enter__(self) -> None:
-        self._db.execute("BEGIN IMMEDIATE")
-
-    def __exit__(self, kind: object, *rest: object) -> None:
-        self._db.execute("ROLLBACK" if kind else "COMMIT")
+def _unusable(path: Path, err: sqlite3.Error) -> StoreError:
+    """The one-line error for a store SQLite cannot open or write (no space, read-only, busy)."""
+    return StoreError(
+        f"{path}: cannot use it ({err}): free space, make it writable, stop the other run "
+        "writing it, or use another --out"
+    )
 
 
 def _copy_with_true_size(source: Path, target: Path) -> None:
