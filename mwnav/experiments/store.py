@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Any
 
 from mwnav.experiments.report import atomic_path
+from mwnav.experiments.salvage import copy_with_true_size, readable_rows
 from mwnav.experiments.tasks_csv import (
     ResultsMismatch,
     StoreError,
@@ -265,7 +266,7 @@ class ResultsStore:
         saved: dict[str, tuple[str, dict]] = {}
         with tempfile.TemporaryDirectory(dir=self.path.parent, prefix=".salvage-") as tmp:
             copy = Path(tmp) / "copy.sqlite"
-            _copy_with_true_size(damaged, copy)
+            copy_with_true_size(damaged, copy)
             if Path(f"{damaged}-wal").exists():
                 shutil.copyfile(f"{damaged}-wal", f"{copy}-wal")
             try:
@@ -273,7 +274,7 @@ class ResultsStore:
             except sqlite3.DatabaseError:
                 return saved
             try:
-                rows = _readable_rows(db)
+                rows = readable_rows(db)
             finally:
                 db.close()
         for key, s, text in rows:
@@ -378,46 +379,6 @@ def _unusable(path: Path, err: sqlite3.Error) -> StoreError:
         f"{path}: cannot use it ({err}): free space, make it writable, stop the other run "
         "writing it, or use another --out"
     )
-
-
-def _copy_with_true_size(source: Path, target: Path) -> None:
-    """Copy a database file; a truncated one gets the page count its length gives.
-
-    SQLite trusts the page count in the header and calls the whole file malformed when pages
-    are missing at its end; with the count of the pages present, the pages before the cut read.
-    """
-    data = bytearray(source.read_bytes())
-    if data[:16] == b"SQLite format 3\x00" and len(data) >= 100:
-        size = int.from_bytes(data[16:18], "big")
-        page = 65536 if size == 1 else size
-        if page >= 512:
-            data[28:32] = (len(data) // page).to_bytes(4, "big")
-    target.write_bytes(bytes(data))
-
-
-def _readable_rows(db: sqlite3.Connection, *, probe: int = 10_000) -> list[tuple]:
-    """The records a damaged database still gives: a scan, then one rowid at a time past it."""
-    rows: list[tuple] = []
-    query = "SELECT rowid, key, settings, row FROM records"
-    try:
-        for row in db.execute(query):
-            rows.append(row)
-        return [r[1:] for r in rows]
-    except sqlite3.DatabaseError:
-        pass  # a page the scan needed is gone: try each rowid the scan did not reach
-    last = rows[-1][0] if rows else 0
-    try:
-        top = int(db.execute("SELECT max(rowid) FROM records").fetchone()[0] or 0)
-    except sqlite3.DatabaseError:
-        top = last + probe
-    for rowid in range(last + 1, top + 1):
-        try:
-            row = db.execute(query + " WHERE rowid = ?", (rowid,)).fetchone()
-        except sqlite3.DatabaseError:
-            continue
-        if row is not None:
-            rows.append(row)
-    return [r[1:] for r in rows]
 
 
 def _warn(message: str) -> None:
