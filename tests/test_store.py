@@ -276,6 +276,8 @@ def test_a_damaged_tasks_csv_is_recovered_or_named_never_exit_3(damage, clean, t
     assert (out / "tasks.csv.damaged").read_bytes() == damaged
     assert _rows(out / "tasks.csv") == _rows(clean / "tasks.csv")
     assert _records(out) == (N_SMALL, N_SMALL)
+    code, text, err = _rerun(out, capsys)  # imported once: the next run resumes quietly
+    assert (code, err) == (0, "") and f"0 tasks run, {N_SMALL} resumed" in text
 
 
 def test_a_directory_in_place_of_tasks_csv_is_named_exit_2(tmp_path, capsys):
