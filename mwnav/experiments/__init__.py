@@ -5,8 +5,11 @@ commands), a ``make_tasks`` that lists its independent tasks, a module-level ``r
 ``aggregate`` that turns the per-task rows into the table, and its ``markdown`` and ``plot``.
 Every ``main`` reads the same: parse the options, build the tasks, and hand them to
 :func:`mwnav.experiments.command.run_experiment` (run, aggregate, write, record).
-:mod:`mwnav.experiments.runner` runs the tasks on local processes or a Dask cluster and resumes
-an interrupted run; :mod:`mwnav.experiments.report` writes the CSV, markdown and figures;
+:mod:`mwnav.experiments.runner` runs the tasks on local processes (:mod:`~mwnav.experiments.
+workers`: they never outlive the command) or a Dask cluster and resumes an interrupted run from
+the results store (:mod:`~mwnav.experiments.store`, with :mod:`~mwnav.experiments.tasks_csv`
+and :mod:`~mwnav.experiments.salvage` for what it imports and recovers);
+:mod:`mwnav.experiments.report` writes the CSV, markdown and figures;
 :mod:`mwnav.experiments.paper` holds the published numbers printed beside ours;
 :mod:`mwnav.experiments.costs` the distances the ordering experiments rank by (grid steps on the
 true obstacle map, the paper's reading, or the straight and Manhattan lines);

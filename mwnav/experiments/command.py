@@ -3,7 +3,7 @@
 Each command's ``main`` reads: parse its options (:func:`parse_args`: the experiment's own, then
 those every experiment has, :func:`add_run_arguments`), build its tasks, and hand them to
 :func:`run_experiment`, which runs (or resumes) them with :func:`~mwnav.experiments.runner.
-run_tasks`: records in ``tasks.sqlite``, exported as ``tasks.csv``), aggregates the rows,
+run_tasks` (records in ``tasks.sqlite``, exported as ``tasks.csv``), aggregates the rows,
 writes ``NAME.csv``, ``NAME.md`` and ``NAME.png`` beside them (each atomically), prints the table
 and appends the run's provenance to ``runs.jsonl`` (:func:`record_run`).
 """
