@@ -3,9 +3,9 @@
 Each command's ``main`` reads: parse its options (:func:`parse_args`: the experiment's own, then
 those every experiment has, :func:`add_run_arguments`), build its tasks, and hand them to
 :func:`run_experiment`, which runs (or resumes) them with :func:`~mwnav.experiments.runner.
-run_tasks`, aggregates the rows, writes ``NAME.csv``, ``NAME.md`` and ``NAME.png`` beside
-``tasks.csv``, prints the table and appends the run's provenance to ``runs.jsonl``
-(:func:`record_run`).
+run_tasks` (records in ``tasks.sqlite``, exported as ``tasks.csv``), aggregates the rows,
+writes ``NAME.csv``, ``NAME.md`` and ``NAME.png`` beside them (each atomically), prints the table
+and appends the run's provenance to ``runs.jsonl`` (:func:`record_run`).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from pathlib import Path
 
 from mwnav.cli.checks import (
     MAX_JOBS,
+    UsageError,
     float_range,
     int_range,
     one_line_errors,
@@ -30,7 +31,7 @@ from mwnav.cli.checks import (
     prepare_outputs,
     scheduler_address,
 )
-from mwnav.experiments.report import write_csv
+from mwnav.experiments.report import write_csv, write_text
 from mwnav.experiments.runner import RunReport, RunTask, Scalar, run_tasks
 
 __all__ = [
@@ -46,6 +47,7 @@ __all__ = [
     "world_seeds",
     "run_experiment",
     "record_run",
+    "runs_log",
 ]
 
 GAMMAS = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)  # the gammas of Fig. 6 and Fig. 7 by default
@@ -207,6 +209,7 @@ def run_experiment(
     plot: Callable[[list[dict], Path], Path],
     *,
     unit: str = "tasks",
+    settings: dict[str, Scalar] | None = None,
 ) -> int:
     """Run (or resume) the tasks, aggregate, write the outputs and record the run; exit code 0.
 
@@ -219,30 +222,41 @@ def run_experiment(
     argv : list of str, optional
         The command line as given to ``main`` (None: ``sys.argv[1:]``), for ``runs.jsonl``.
     tasks, run_task
-        What to run: :func:`~mwnav.experiments.runner.run_tasks` runs them into
-        ``args.out / "tasks.csv"`` on ``args.jobs`` processes or at ``args.scheduler``.
+        What to run: :func:`~mwnav.experiments.runner.run_tasks` runs them into the store
+        ``args.out / "tasks.sqlite"`` (exported as ``tasks.csv``) on ``args.jobs`` processes or
+        at ``args.scheduler``.
     aggregate, markdown, plot
         ``aggregate(rows) -> table`` (written as ``NAME.csv``), ``markdown(table) -> str``
         (written as ``NAME.md`` and printed) and ``plot(table, path)`` (``NAME.png``).
     unit : str
         What the closing summary line calls the tasks.
+    settings : dict, optional
+        What the rows depend on besides the tasks' fields: stored rows computed under other
+        settings are recomputed (:func:`~mwnav.experiments.runner.run_tasks`).
     """
     tic = time.perf_counter()
     out = Path(args.out)
+    runs_log(out)
     report = run_tasks(
-        tasks, run_task, out / "tasks.csv", jobs=args.jobs, scheduler=args.scheduler, desc=name
+        tasks,
+        run_task,
+        out / "tasks.csv",
+        jobs=args.jobs,
+        scheduler=args.scheduler,
+        desc=name,
+        settings=settings,
     )
     table = aggregate(report.rows)
     write_csv(out / f"{name}.csv", table)
     text = markdown(table)
-    (out / f"{name}.md").write_text(text)
+    write_text(out / f"{name}.md", text)
     plot(table, out / f"{name}.png")
     print(text)
     wall = time.perf_counter() - tic
     command = f"mwnav {name} " + " ".join(sys.argv[1:] if argv is None else argv)
     record_run(out, command, report, wall)
     print(
-        f"{report.computed} {unit} run, {report.skipped} resumed from {report.path}; "
+        f"{report.computed} {unit} run, {report.skipped} resumed from {report.store}; "
         f"wall time {wall:.1f} s"
     )
     return 0
@@ -269,6 +283,31 @@ def cpu_model() -> str:
     return platform.processor() or platform.machine()
 
 
+def runs_log(out: str | os.PathLike[str]) -> Path:
+    """``out/runs.jsonl``; :class:`~mwnav.cli.checks.UsageError` if a directory is in its place.
+
+    Called before a run starts as well, so that this is found before any work.
+    """
+    path = Path(out) / "runs.jsonl"
+    if path.is_dir():
+        raise UsageError(f"{path} is a directory, not the runs' log: move it away")
+    return path
+
+
+def _earlier_runs(path: Path) -> list[dict]:
+    """The entries of ``runs.jsonl`` (provenance only: a damaged line is skipped, not fatal)."""
+    entries = []
+    lines = path.read_bytes().decode(errors="replace").splitlines() if path.exists() else []
+    for line in lines:
+        try:
+            entry = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(entry, dict) and {"commit", "uncommitted"} <= set(entry):
+            entries.append({**entry, "uncommitted": list(entry["uncommitted"] or [])})
+    return entries
+
+
 def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wall: float) -> dict:
     """Append this run's provenance to ``out/runs.jsonl`` and warn if the code has moved on.
 
@@ -276,8 +315,8 @@ def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wal
     with uncommitted changes), their rows may differ from what this code would compute, so a
     note on stderr says to delete the folder to recompute.
     """
-    path = Path(out) / "runs.jsonl"
-    earlier = [json.loads(x) for x in path.read_text().splitlines() if x] if path.exists() else []
+    path = runs_log(out)
+    earlier = _earlier_runs(path)
     dirty = _git("status", "--porcelain", "--", ":/mwnav").splitlines()
     entry = {
         "command": command,
@@ -290,7 +329,7 @@ def record_run(out: str | os.PathLike[str], command: str, report: RunReport, wal
         "resumed": report.skipped,
         "wall_s": round(wall, 1),
     }
-    stale = {(e["commit"], tuple(e["uncommitted"])) for e in earlier if e["computed"]}
+    stale = {(e["commit"], tuple(e["uncommitted"])) for e in earlier if e.get("computed")}
     stale.discard((entry["commit"], tuple(entry["uncommitted"])))
     if report.skipped and stale:
         print(
