@@ -1,4 +1,4 @@
-"""The checks vocabulary: one meaning of "a real number", "an int", "a probability" for all of mwnav.
+"""The checks vocabulary: one meaning of "a real number", "an int", "a probability" in mwnav.
 
 Every settings class (``DiffDrive``, ``NavigatorConfig``, ``MapConfig``, ``MPCConfig``, the sensor
 configs...) and the command line check their values with these functions, so a value means the
@@ -44,6 +44,7 @@ __all__ = [
     "boolean",
     "folder_to_write",
     "integer",
+    "interval",
     "is_integer",
     "is_real",
     "non_negative",
@@ -52,6 +53,7 @@ __all__ = [
     "positive",
     "probability",
     "real",
+    "reals",
     "shown",
 ]
 
@@ -166,7 +168,7 @@ def real(
     >>> real(0.2, "SimConfig.physics_dt", lo=0, hi=0.1, lo_open=True, unit="s")
     Traceback (most recent call last):
     ...
-    mwnav.checks.InvalidSetting: SimConfig.physics_dt must be a finite real number in (0, 0.1] s, got 0.2
+    mwnav.checks.InvalidSetting: SimConfig.physics_dt must be a ... number in (0, 0.1] s, got 0.2
     """
     kind = "a finite real number" if finite else "a real number"
     if not is_real(value, finite=finite) or not _inside(float(value), lo, hi, lo_open, hi_open):  # type: ignore[arg-type]
@@ -185,7 +187,7 @@ def positive(value: object, name: str, *, finite: bool = True, unit: str = "") -
     >>> positive(0, "NavigatorConfig.cruise_speed")
     Traceback (most recent call last):
     ...
-    mwnav.checks.InvalidSetting: NavigatorConfig.cruise_speed must be a finite real number > 0, got 0
+    mwnav.checks.InvalidSetting: NavigatorConfig.cruise_speed must be a finite real number > 0, ...
     """
     return real(value, name, lo=0, lo_open=True, finite=finite, unit=unit)
 
@@ -211,7 +213,7 @@ def probability(value: object, name: str, *, open_: bool = False) -> float:
     >>> probability(1, "EstimatorConfig.gate_probability", open_=True)
     Traceback (most recent call last):
     ...
-    mwnav.checks.InvalidSetting: EstimatorConfig.gate_probability must be a probability in (0, 1), got 1
+    mwnav.checks.InvalidSetting: EstimatorConfig.gate_probability must be a probability in (0, 1)...
     """
     if not (is_real(value) and _inside(float(value), 0, 1, open_, open_)):  # type: ignore[arg-type]
         allowed = "(0, 1)" if open_ else "[0, 1]"
@@ -220,7 +222,7 @@ def probability(value: object, name: str, *, open_: bool = False) -> float:
 
 
 def integer(value: object, name: str, *, lo: int | None = None, hi: int | None = None) -> int:
-    """``value`` as an int if it is an int (not a bool) in ``[lo, hi]``, else :class:`InvalidSetting`.
+    """``value`` as an int if it is an int (not a bool) in ``[lo, hi]``, else InvalidSetting.
 
     Examples
     --------
@@ -263,7 +265,7 @@ def one_of(value: object, name: str, names: Iterable[str]) -> str:
     >>> one_of("fast", "MPCConfig.solver", ("ipopt", "fatrop", "rti"))
     Traceback (most recent call last):
     ...
-    mwnav.checks.InvalidSetting: MPCConfig.solver must be one of 'ipopt', 'fatrop', 'rti', got 'fast'
+    mwnav.checks.InvalidSetting: MPCConfig.solver must be one of 'ipopt', 'fatrop', ... got 'fast'
     """
     allowed = tuple(names)
     try:
@@ -315,7 +317,7 @@ def path_to_write(value: object, name: str, *, suffixes: Iterable[str] = ()) -> 
     >>> path_to_write("x" * 300 + ".json", "--json")
     Traceback (most recent call last):
     ...
-    mwnav.checks.InvalidSetting: --json 'xxxxxxxxxxxxxxxxxxx…(307 characters): a file or folder name of 305 bytes; the file system allows at most 255
+    mwnav.checks.InvalidSetting: --json ...: a file or folder name of 305 bytes; ... at most 255
     """
     path = _path(value, name)
     allowed = tuple(suffixes)
@@ -342,3 +344,63 @@ def folder_to_write(value: object, name: str) -> Path:
         raise InvalidSetting(f"{name} {str(path)!r} is a file, not a folder")
     _no_file_above(path, name)
     return path
+
+
+def reals(
+    value: object,
+    name: str,
+    *,
+    size: int | None = None,
+    lo: float | None = None,
+    hi: float | None = None,
+) -> tuple[float, ...]:
+    """``value`` as a tuple of floats if it is a sequence of ``size`` finite real numbers in
+    ``[lo, hi]``, else :class:`InvalidSetting`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> reals(np.array([1, 2.5, 0]), "MPCConfig.Q", size=3, lo=0)
+    (1.0, 2.5, 0.0)
+    >>> reals((1.0, True), "MPCConfig.R", size=2, lo=0)
+    Traceback (most recent call last):
+    ...
+    mwnav.checks.InvalidSetting: MPCConfig.R must be 2 finite real numbers >= 0, got (1.0, True)
+    """
+    try:
+        items = tuple(value)  # type: ignore[call-overload]
+    except TypeError:
+        items = None
+    good = items is not None and (size is None or len(items) == size)
+    good = good and all(is_real(v) and _inside(float(v), lo, hi, False, False) for v in items)
+    if not good:
+        count = "" if size is None else f"{size} "
+        raise InvalidSetting(
+            f"{name} must be {count}finite real numbers{_bounds(lo, hi, False, False)}, "
+            f"got {shown(value)}"
+        )
+    return tuple(float(v) for v in items)  # type: ignore[union-attr]
+
+
+def interval(value: object, name: str, *, unit: str = "") -> tuple[float, float]:
+    """``value`` as ``(lo, hi)`` if it is two finite real numbers with ``lo < hi``.
+
+    Examples
+    --------
+    >>> interval([-1, 1], "MPCConfig.v_bounds")
+    (-1.0, 1.0)
+    >>> interval((1, 1), "MPCConfig.v_bounds", unit="m/s")
+    Traceback (most recent call last):
+    ...
+    mwnav.checks.InvalidSetting: MPCConfig.v_bounds must be (lo, hi) ... lo < hi (m/s), got (1, 1)
+    """
+    try:
+        lo, hi = reals(value, name, size=2)
+    except InvalidSetting:
+        lo = hi = math.nan
+    if not lo < hi:
+        units = f" ({unit})" if unit else ""
+        raise InvalidSetting(
+            f"{name} must be (lo, hi) finite with lo < hi{units}, got {shown(value)}"
+        )
+    return lo, hi

@@ -21,6 +21,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from mwnav import checks
+
 __all__ = ["DiffDrive", "unicycle", "step", "wheel_speeds", "body_velocity", "saturate"]
 
 INTEGRATORS = ("rk4", "euler")
@@ -68,11 +70,7 @@ class DiffDrive:
             "max_wheel_speed",
             "max_angular_speed",
         ):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
-                raise ValueError(
-                    f"DiffDrive.{name} must be a positive finite number, got {value!r}"
-                )
+            checks.positive(getattr(self, name), f"DiffDrive.{name}")
         if self.wheel_separation > self.diameter:
             raise ValueError(
                 f"DiffDrive.wheel_separation ({self.wheel_separation}) must not exceed the base "

@@ -31,6 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from mwnav import checks
 from mwnav.cli.checks import UsageError
 from mwnav.course.report import ExerciseGrade, Report, format_table, write_csv
 
@@ -67,12 +68,10 @@ class GradeLimits:
     check_timeout: float = 60.0
 
     def __post_init__(self) -> None:
-        if not self.timeout > 0:
-            raise ValueError(f"timeout must be > 0 seconds, got {self.timeout}")
-        if not self.check_timeout > 0:
-            raise ValueError(f"check_timeout must be > 0 seconds, got {self.check_timeout}")
-        if not self.memory_mb >= 256:
-            raise ValueError(f"memory_mb must be >= 256 (Python and numpy need it), got {self}")
+        checks.positive(self.timeout, "GradeLimits.timeout", unit="s")
+        checks.positive(self.check_timeout, "GradeLimits.check_timeout", unit="s")
+        # Python and numpy need about 256 MB
+        checks.integer(self.memory_mb, "GradeLimits.memory_mb (MB)", lo=256)
 
 
 def read_notebook(path: Path | str) -> dict:

@@ -13,6 +13,8 @@ from typing import Literal
 import numpy as np
 from scipy.stats import chi2
 
+from mwnav import checks
+
 __all__ = ["EstimatorConfig", "SensorCounts", "Status"]
 
 Status = Literal["accepted", "forced", "gated", "dropped"]
@@ -22,10 +24,6 @@ Status = Literal["accepted", "forced", "gated", "dropped"]
 # innovation covariance singular once P has converged.
 _MIN_GPS_STD = 1e-3
 _MIN_IMU_STD = 1e-4
-
-
-def is_number(value: object) -> bool:
-    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
 
 
 @dataclass(frozen=True)
@@ -95,27 +93,19 @@ class EstimatorConfig:
     def __post_init__(self) -> None:
         positive = ("gps_std", "imu_std", "init_x_std", "init_y_std", "init_yaw_std")
         for f in fields(self):
-            value = getattr(self, f.name)
+            value, name = getattr(self, f.name), f"EstimatorConfig.{f.name}"
             if f.name == "max_rejections":
-                if not (isinstance(value, int | np.integer) and not isinstance(value, bool)):
-                    raise TypeError(f"EstimatorConfig.max_rejections must be an int, got {value!r}")
-                if value < 0:
-                    raise ValueError(f"EstimatorConfig.max_rejections must be >= 0, got {value!r}")
+                checks.integer(value, name, lo=0)
             elif f.name == "gate_probability":
-                if not (is_number(value) and 0 < value < 1):
-                    raise ValueError(
-                        f"EstimatorConfig.gate_probability must be in (0, 1), got {value!r}"
-                    )
+                checks.probability(value, name, open_=True)
             elif f.name in positive:
-                if not (is_number(value) and 0 < value < math.inf):
-                    raise ValueError(
-                        f"EstimatorConfig.{f.name} must be a finite number > 0, got {value!r}; "
+                if not checks.is_real(value) or value <= 0:  # type: ignore[operator]
+                    raise checks.InvalidSetting(
+                        f"{name} must be a finite real number > 0, got {checks.shown(value)}; "
                         "for a noise-free sensor use EstimatorConfig.from_noise or a small value"
                     )
-            elif not (is_number(value) and 0 <= value < math.inf):
-                raise ValueError(
-                    f"EstimatorConfig.{f.name} must be a finite number >= 0, got {value!r}"
-                )
+            else:
+                checks.non_negative(value, name)
 
     @classmethod
     def from_noise(
@@ -151,8 +141,7 @@ class EstimatorConfig:
             given.append(("odometry_std_rel", odometry_std_rel))
             overrides = {"v_std_rel": odometry_std_rel, "w_std_rel": odometry_std_rel, **overrides}
         for name, value in given:
-            if not (is_number(value) and 0 <= value < math.inf):
-                raise ValueError(f"from_noise: {name} must be a finite number >= 0, got {value!r}")
+            checks.non_negative(value, f"EstimatorConfig.from_noise: {name}")
         return cls(
             gps_std=max(float(gps_std), _MIN_GPS_STD),
             imu_std=max(float(imu_std), _MIN_IMU_STD),

@@ -8,11 +8,11 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.stats import chi2
 
+from mwnav import checks
 from mwnav.estimation.config import (
     EstimatorConfig,
     SensorCounts,
     Status,
-    is_number,
     reading_or_none,
 )
 from mwnav.reference.yaw import wrap_to_pi
@@ -163,11 +163,9 @@ class PoseEstimator:
 
     @staticmethod
     def _finite(value: object, name: str) -> float:
-        if not is_number(value) or not math.isfinite(value):  # type: ignore[arg-type]
-            raise ValueError(f"{name} must be a finite number, got {value!r}")
-        if name == "dt" and value <= 0:  # type: ignore[operator]
-            raise ValueError(f"dt must be > 0 (s), got {value!r}")
-        return float(value)  # type: ignore[arg-type]
+        if name == "dt":
+            return checks.positive(value, name, unit="s")
+        return checks.real(value, name)
 
     def _propagate(self, v: float, w: float, dt: float, sv: float, sw: float) -> None:
         x, y, yaw = self._x

@@ -35,6 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from mwnav import checks
+
 __all__ = ["MapConfig", "OccupancyGrid", "hit_weights"]
 
 
@@ -130,25 +132,20 @@ class MapConfig:
         )  # fmt: skip
         positive = ("scan_cap", "max_hit_error", "confirm_range", "confirm_spacing")
         for name in nonneg + positive:
-            value = getattr(self, name)
-            ok = _number(value) and value >= 0 and (value > 0 or name in nonneg)
-            if not ok or (math.isinf(value) and name not in ("scan_cap", "max_hit_error")):
-                kind = ">= 0" if name in nonneg else "> 0"
-                raise ValueError(f"MapConfig.{name} must be a finite number {kind}, got {value!r}")
+            check = checks.non_negative if name in nonneg else checks.positive
+            finite = name not in ("scan_cap", "max_hit_error")
+            check(getattr(self, name), f"MapConfig.{name}", finite=finite)
         for name in ("l_min", "l_max", "block_at", "clear_at"):
-            if not _number(getattr(self, name)) or math.isnan(getattr(self, name)):
-                raise ValueError(f"MapConfig.{name} must be a number, got {getattr(self, name)!r}")
+            checks.real(getattr(self, name), f"MapConfig.{name}", finite=False)
         if not self.l_min <= self.clear_at < self.block_at <= self.l_max:
-            raise ValueError(
+            raise checks.InvalidSetting(
                 "MapConfig needs l_min <= clear_at < block_at <= l_max, got "
                 f"{self.l_min}, {self.clear_at}, {self.block_at}, {self.l_max}"
             )
         for name in ("confirm_hits", "confirm_views"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"MapConfig.{name} must be an int >= 1, got {value!r}")
-        if self.max_range is not None and not (_number(self.max_range) and self.max_range > 0):
-            raise ValueError(f"MapConfig.max_range must be positive or None, got {self.max_range}")
+            checks.integer(getattr(self, name), f"MapConfig.{name}", lo=1)
+        if self.max_range is not None:
+            checks.positive(self.max_range, "MapConfig.max_range (or None)", finite=False, unit="m")
 
     @classmethod
     def paper(cls) -> MapConfig:
@@ -157,10 +154,6 @@ class MapConfig:
             l_free=0.0, scan_cap=math.inf, l_max=math.inf, clear_at=-math.inf, l_min=-math.inf,
             max_hit_error=math.inf,
         )  # fmt: skip
-
-
-def _number(value: object) -> bool:
-    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
 
 
 def hit_weights(

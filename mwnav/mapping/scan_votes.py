@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mwnav import checks
+
 __all__ = ["ScanVoteRule"]
 
 
@@ -40,12 +42,8 @@ class ScanVoteRule:
     protect_radius: float = 0.85
 
     def __post_init__(self) -> None:
-        n = self.block_over
-        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-            raise ValueError(f"ScanVoteRule.block_over must be an int >= 0, got {n!r}")
-        r = self.protect_radius
-        if isinstance(r, bool) or not isinstance(r, int | float) or not 0 <= r < math.inf:
-            raise ValueError(f"ScanVoteRule.protect_radius must be >= 0 metres, got {r!r}")
+        checks.integer(self.block_over, "ScanVoteRule.block_over", lo=0)
+        checks.non_negative(self.protect_radius, "ScanVoteRule.protect_radius", unit="m")
 
     def blocks(self, votes: np.ndarray) -> np.ndarray:
         """The cells one scan's ``votes`` (hit points per cell) block: more than ``block_over``."""

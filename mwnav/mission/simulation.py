@@ -19,6 +19,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from mwnav import checks
 from mwnav.estimation import EstimatorConfig
 from mwnav.events import Event, EventKind
 from mwnav.interfaces import Cell, Tick
@@ -77,10 +78,8 @@ class MissionConfig:
     mpc: MPCConfig | None = None
 
     def __post_init__(self) -> None:
-        if self.control_period is not None and not self.control_period > 0:
-            raise ValueError(
-                f"MissionConfig.control_period must be positive or None, got {self.control_period}"
-            )
+        if self.control_period is not None:
+            checks.positive(self.control_period, "MissionConfig.control_period (or None)", unit="s")
         if self.mpc is not None and not isinstance(self.mpc, MPCConfig):
             raise TypeError(
                 f"MissionConfig.mpc must be an MPCConfig or None, got {type(self.mpc).__name__}"

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from mwnav import checks
 from mwnav.mpc.casadi_tools import merge_options
 from mwnav.mpc.rti import RTI_DEFAULTS
 from mwnav.robot import INTEGRATORS
@@ -32,17 +33,9 @@ JIT_KEYS = {"jit": False, "jit_cache": None, "jit_flags": ("-O1",)}  # mwnav's, 
 
 
 def _numbers(value: Any, name: str, size: int) -> tuple[float, ...]:
-    try:
-        out = tuple(float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"MPCConfig.{name} must be a sequence of numbers, got {value!r}") from None
-    if not all(np.isfinite(out)):
-        raise ValueError(f"MPCConfig.{name} must be finite, got {value!r}")
-    if name.endswith("bounds") and (len(out) != 2 or out[0] >= out[1]):
-        raise ValueError(f"MPCConfig.{name} must be (lo, hi) with lo < hi, got {value!r}")
-    if not name.endswith("bounds") and (len(out) != size or min(out) < 0):
-        raise ValueError(f"MPCConfig.{name} must be {size} non-negative numbers, got {value!r}")
-    return out
+    if name.endswith("bounds"):
+        return checks.interval(value, f"MPCConfig.{name}")
+    return checks.reals(value, f"MPCConfig.{name}", size=size, lo=0)
 
 
 @dataclass(frozen=True)
@@ -112,16 +105,11 @@ class MPCConfig:
     stage_weights: bool = False
 
     def __post_init__(self) -> None:
-        if isinstance(self.horizon, bool) or not isinstance(self.horizon, int | np.integer):
-            raise ValueError(f"MPCConfig.horizon must be an int, got {self.horizon!r}")
-        if self.horizon < 1:
-            raise ValueError(f"MPCConfig.horizon must be >= 1, got {self.horizon}")
-        if not (isinstance(self.dt, int | float) and np.isfinite(self.dt) and self.dt > 0):
-            raise ValueError(f"MPCConfig.dt must be a positive finite number, got {self.dt!r}")
+        checks.integer(self.horizon, "MPCConfig.horizon", lo=1)
+        checks.positive(self.dt, "MPCConfig.dt", unit="s")
         choices = {"shooting": SHOOTINGS, "integrator": INTEGRATORS, "solver": SOLVERS}
         for name, allowed in choices.items():
-            if (value := getattr(self, name)) not in allowed:
-                raise ValueError(f"MPCConfig.{name} must be one of {allowed}, got {value!r}")
+            checks.one_of(getattr(self, name), f"MPCConfig.{name}", allowed)
         for name, size in (
             ("Q", 3),
             ("R", 2),
@@ -141,8 +129,7 @@ class MPCConfig:
             )
         object.__setattr__(self, "solver_options", dict(self.solver_options))
         for name in ("warm_start", "wheel_limits", "stage_weights"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"MPCConfig.{name} must be a bool, got {getattr(self, name)!r}")
+            checks.boolean(getattr(self, name), f"MPCConfig.{name}")
 
     def __hash__(self) -> int:  # solver_options is a dict: hash its repr, so configs can be keys
         return hash(repr(self))

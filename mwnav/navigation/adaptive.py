@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mwnav import checks
 from mwnav.reference.windows import heading_change
 from mwnav.reference.yaw import wrap_to_pi
 
@@ -63,8 +64,7 @@ class Features:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if not isinstance(getattr(self, f.name), bool):
-                raise ValueError(f"Features.{f.name} must be a bool, got {getattr(self, f.name)!r}")
+            checks.boolean(getattr(self, f.name), f"Features.{f.name}")
 
     @property
     def label(self) -> str:
@@ -89,15 +89,8 @@ class Features:
 
 
 def _weights(value: object, name: str, owner: str = "WeightSchedule") -> Weights:
-    try:
-        out = tuple(float(v) for v in value)  # type: ignore[attr-defined]
-    except (TypeError, ValueError):
-        raise ValueError(f"{owner}.{name} must be 5 numbers, got {value!r}") from None
-    if len(out) != 5 or not all(np.isfinite(out)) or min(out) < 0:
-        raise ValueError(
-            f"{owner}.{name} must be 5 non-negative numbers (qx, qy, qyaw, rv, rw), got {value!r}"
-        )
-    return out  # type: ignore[return-value]
+    # (qx, qy, qyaw, rv, rw)
+    return checks.reals(value, f"{owner}.{name}", size=5, lo=0)  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -126,9 +119,10 @@ class WeightSchedule:
         if self.align_enter is not None:
             pairs.append(("align_enter", "align_exit"))
         for enter, leave in pairs:
-            hi, lo = getattr(self, enter), getattr(self, leave)
-            if not (np.isfinite(hi) and np.isfinite(lo) and 0 <= lo <= hi):
-                raise ValueError(
+            hi = checks.non_negative(getattr(self, enter), f"WeightSchedule.{enter}", unit="rad")
+            lo = checks.non_negative(getattr(self, leave), f"WeightSchedule.{leave}", unit="rad")
+            if not lo <= hi:
+                raise checks.InvalidSetting(
                     f"WeightSchedule.{leave} must satisfy 0 <= {leave} <= {enter}, "
                     f"got {lo} and {hi}"
                 )
@@ -207,12 +201,8 @@ class YawHoldSchedule:
     def __post_init__(self) -> None:
         for name in ("turning", "holding", "settled"):
             object.__setattr__(self, name, _weights(getattr(self, name), name, "YawHoldSchedule"))
-        if not (np.isfinite(self.tolerance) and self.tolerance > 0):
-            raise ValueError(f"YawHoldSchedule.tolerance must be > 0 rad, got {self.tolerance!r}")
-        if isinstance(self.hold_ticks, bool) or not isinstance(self.hold_ticks, int):
-            raise ValueError(f"YawHoldSchedule.hold_ticks must be an int, got {self.hold_ticks!r}")
-        if self.hold_ticks < 0:
-            raise ValueError(f"YawHoldSchedule.hold_ticks must be >= 0, got {self.hold_ticks}")
+        checks.positive(self.tolerance, "YawHoldSchedule.tolerance", unit="rad")
+        checks.integer(self.hold_ticks, "YawHoldSchedule.hold_ticks", lo=0)
 
     @classmethod
     def paper(cls, *, robot: DiffDrive | None = None) -> YawHoldSchedule:

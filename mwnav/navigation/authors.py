@@ -17,12 +17,12 @@ meaning, converted to SI (:func:`mwnav.navigation.adaptive.paper_weights` explai
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from mwnav import checks
 from mwnav.mapping.scan_votes import ScanVoteRule
 from mwnav.navigation.adaptive import Features, paper_weights
 
@@ -50,13 +50,7 @@ Weights = tuple[float, float, float, float, float]
 
 
 def _five(value: object, name: str) -> Weights:
-    try:
-        out = tuple(float(v) for v in value)  # type: ignore[attr-defined]
-    except (TypeError, ValueError):
-        raise ValueError(f"SwitchTiedWeights.{name} must be 5 numbers, got {value!r}") from None
-    if len(out) != 5 or not all(math.isfinite(v) and v >= 0 for v in out):
-        raise ValueError(f"SwitchTiedWeights.{name} must be 5 numbers >= 0, got {value!r}")
-    return out  # type: ignore[return-value]
+    return checks.reals(value, f"SwitchTiedWeights.{name}", size=5, lo=0)  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -82,11 +76,8 @@ class StoppedReach:
 
     def __post_init__(self) -> None:
         for name in ("tolerance", "yaw_tolerance", "still_distance"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < 1e9:
-                raise ValueError(f"StoppedReach.{name} must be a positive number, got {value!r}")
-        if isinstance(self.ticks, bool) or not isinstance(self.ticks, int) or self.ticks < 1:
-            raise ValueError(f"StoppedReach.ticks must be an int >= 1, got {self.ticks!r}")
+            checks.positive(getattr(self, name), f"StoppedReach.{name}")
+        checks.integer(self.ticks, "StoppedReach.ticks", lo=1)
 
 
 @dataclass(frozen=True)
@@ -131,18 +122,8 @@ class SwitchTiedWeights:
         for name in ("fixed", "fixed_no_resolution", "no_turn_correction"):
             object.__setattr__(self, name, _five(getattr(self, name), name))
         for name in ("v_bounds", "w_bounds", "v_bounds_no_tc", "w_bounds_no_tc"):
-            value = getattr(self, name)
-            try:
-                lo, hi = (float(v) for v in value)
-            except (TypeError, ValueError):
-                raise ValueError(
-                    f"SwitchTiedWeights.{name} must be (lo, hi), got {value!r}"
-                ) from None
-            if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
-                raise ValueError(
-                    f"SwitchTiedWeights.{name} must be finite with lo < hi, got {value!r}"
-                )
-            object.__setattr__(self, name, (lo, hi))
+            bounds = checks.interval(getattr(self, name), f"SwitchTiedWeights.{name}")
+            object.__setattr__(self, name, bounds)
 
     @classmethod
     def paper(cls, *, robot: DiffDrive | None = None) -> SwitchTiedWeights:

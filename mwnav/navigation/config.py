@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
+from mwnav import checks
 from mwnav.estimation import EstimatorConfig
 from mwnav.mapping.known_map import MapConfig
 from mwnav.navigation.adaptive import WeightSchedule, YawHoldSchedule
@@ -180,13 +181,9 @@ class NavigatorConfig:
             "solver_abort_time", "look_turn_time",
         )  # fmt: skip
         for name in positive:
-            value = getattr(self, name)
-            if not (_number(value) and 0 < value < math.inf):
-                raise ValueError(f"NavigatorConfig.{name} must be a positive number, got {value!r}")
+            checks.positive(getattr(self, name), f"NavigatorConfig.{name}")
         for name in ("max_recoveries", "max_fallbacks", "max_inspections", "horizon_margin"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"NavigatorConfig.{name} must be an int >= 0, got {value!r}")
+            checks.integer(getattr(self, name), f"NavigatorConfig.{name}", lo=0)
         choices = {
             "ordering_cost": ORDERING_COSTS,
             "estimation": ("ekf", "raw"),
@@ -197,24 +194,12 @@ class NavigatorConfig:
             "nearest_by": ("xy", "xyyaw"),
         }
         for name, allowed in choices.items():
-            if getattr(self, name) not in allowed:
-                raise ValueError(
-                    f"NavigatorConfig.{name} must be one of {', '.join(map(repr, allowed))}, "
-                    f"got {getattr(self, name)!r}"
-                )
-        if not (_number(self.backoff_speed) and -math.inf < self.backoff_speed < 0):
-            raise ValueError(
-                f"NavigatorConfig.backoff_speed must be negative, got {self.backoff_speed!r}"
-            )
-        if not (_number(self.point_radius) and 0 <= self.point_radius < math.inf):
-            raise ValueError(
-                f"NavigatorConfig.point_radius must be >= 0 metres, got {self.point_radius!r}"
-            )
-        yaw_tol = self.reach_yaw_tolerance
-        if yaw_tol is not None and not (_number(yaw_tol) and 0 < yaw_tol < math.inf):
-            raise ValueError(
-                f"NavigatorConfig.reach_yaw_tolerance must be a positive number or None, "
-                f"got {yaw_tol!r}"
+            checks.one_of(getattr(self, name), f"NavigatorConfig.{name}", allowed)
+        checks.real(self.backoff_speed, "NavigatorConfig.backoff_speed", hi=0, hi_open=True)
+        checks.non_negative(self.point_radius, "NavigatorConfig.point_radius", unit="m")
+        if self.reach_yaw_tolerance is not None:
+            checks.positive(
+                self.reach_yaw_tolerance, "NavigatorConfig.reach_yaw_tolerance (or None)"
             )
         kinds = {
             "path": (PathConfig,),
@@ -225,14 +210,8 @@ class NavigatorConfig:
             if not isinstance(getattr(self, name), kind):
                 names = " or ".join(k.__name__ for k in kind)
                 raise TypeError(f"NavigatorConfig.{name} must be a {names}")
-        if not isinstance(self.adaptive_horizon, bool):
-            raise ValueError(
-                f"NavigatorConfig.adaptive_horizon must be a bool, got {self.adaptive_horizon!r}"
-            )
-        if not (_number(self.end_speed) and math.isfinite(self.end_speed)):
-            raise ValueError(
-                f"NavigatorConfig.end_speed must be a finite number, got {self.end_speed!r}"
-            )
+        checks.boolean(self.adaptive_horizon, "NavigatorConfig.adaptive_horizon")
+        checks.real(self.end_speed, "NavigatorConfig.end_speed")
         optional = {
             "switch_tied": SwitchTiedWeights,
             "scan_votes": ScanVoteRule,
@@ -300,7 +279,3 @@ class NavigatorConfig:
             scan_votes=ScanVoteRule(),
         )
         return cls.paper(**{**settings, **overrides})
-
-
-def _number(value: object) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and not math.isnan(value)

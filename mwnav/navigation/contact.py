@@ -27,6 +27,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from mwnav import checks
 from mwnav.interfaces import Command
 from mwnav.navigation.recovery import backoff_is_free
 
@@ -52,22 +53,11 @@ class ContactConfig:
     backoff_speed: float = -0.15
 
     def __post_init__(self) -> None:
-        if (
-            isinstance(self.max_contacts, bool)
-            or not isinstance(self.max_contacts, int)
-            or (self.max_contacts < 0)
-        ):
-            raise ValueError(
-                f"ContactConfig.max_contacts must be an int >= 0, got {self.max_contacts!r}"
-            )
-        if not (isinstance(self.backoff_time, int | float) and 0 < self.backoff_time < math.inf):
-            raise ValueError(
-                f"ContactConfig.backoff_time must be a positive number, got {self.backoff_time!r}"
-            )
-        if not (isinstance(self.backoff_speed, int | float) and -math.inf < self.backoff_speed < 0):
-            raise ValueError(
-                f"ContactConfig.backoff_speed must be negative, got {self.backoff_speed!r}"
-            )
+        checks.integer(self.max_contacts, "ContactConfig.max_contacts", lo=0)
+        checks.positive(self.backoff_time, "ContactConfig.backoff_time", unit="s")
+        checks.real(
+            self.backoff_speed, "ContactConfig.backoff_speed", hi=0, hi_open=True, unit="m/s"
+        )
 
 
 class ContactGuard:

@@ -33,6 +33,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
 
+from mwnav import checks
 from mwnav.estimation import EstimatorConfig, PoseEstimator
 from mwnav.events import EventKind
 
@@ -78,22 +79,13 @@ class LocalizationConfig:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
+            name = f"LocalizationConfig.{f.name}"
             if f.name in ("calibration_readings", "blind_ticks"):
-                if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                    raise ValueError(
-                        f"LocalizationConfig.{f.name} must be an int >= 0, got {value!r}"
-                    )
-            elif (
-                isinstance(value, bool)
-                or not isinstance(value, int | float)
-                or not (0 < value < math.inf)
-            ):
-                raise ValueError(
-                    f"LocalizationConfig.{f.name} must be a positive number, got {value!r}"
-                )
+                checks.integer(getattr(self, f.name), name, lo=0)
+            else:
+                checks.positive(getattr(self, f.name), name)
         if not self.degraded_std <= self.lost_std:
-            raise ValueError(
+            raise checks.InvalidSetting(
                 f"LocalizationConfig.degraded_std ({self.degraded_std}) must be <= lost_std "
                 f"({self.lost_std})"
             )

@@ -24,12 +24,12 @@ numpy local search alone; up to :data:`EXACT_BELOW` waypoints the exact solver a
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 
+from mwnav import checks
 from mwnav.interfaces import Cell
 from mwnav.ordering import held_karp
 from mwnav.ordering.greedy import greedy_sequence
@@ -70,14 +70,8 @@ class HeuristicConfig:
 
     def __post_init__(self) -> None:
         for name in ("seconds", "max_seconds"):
-            value = getattr(self, name)
-            ok = not isinstance(value, bool) and isinstance(value, int | float)
-            if not (ok and 0 < value < math.inf):
-                raise ValueError(
-                    f"HeuristicConfig.{name} must be a finite number > 0, got {value!r}"
-                )
-        if isinstance(self.kicks, bool) or not isinstance(self.kicks, int) or self.kicks < 0:
-            raise ValueError(f"HeuristicConfig.kicks must be an int >= 0, got {self.kicks!r}")
+            checks.positive(getattr(self, name), f"HeuristicConfig.{name}", unit="s")
+        checks.integer(self.kicks, "HeuristicConfig.kicks", lo=0)
 
 
 def fast_tsp_matrix(matrix: np.ndarray, scale_to: float) -> list[list[int]]:

@@ -27,7 +27,9 @@ from fractions import Fraction
 
 import numpy as np
 
-__all__ = ["MAX_N", "sample_orders", "sample_ranks", "sample_size", "unrank"]
+from mwnav import checks
+
+__all__ = ["MAX_N", "check_gamma", "sample_orders", "sample_ranks", "sample_size", "unrank"]
 
 MAX_N = 20  # 20! < 2^62: ranks plus a rotation fit uint64
 _MAX_ORDERS = 1 << 62  # the Feistel domain 4^h must fit uint64 with ranks + offset below it
@@ -36,11 +38,23 @@ _ROUNDS = 4  # Feistel rounds (Luby-Rackoff: four make a pseudo-random permutati
 
 
 def _count(value: object, name: str, low: int, high: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise ValueError(f"{name} must be an int, got {value!r}")
-    if not low <= value <= high:
-        raise ValueError(f"{name} must be in [{low}, {high}], got {value}")
-    return int(value)
+    return checks.integer(value, name, lo=low, hi=high)
+
+
+def check_gamma(gamma: object) -> float:
+    """``gamma`` as a float if it is a finite real number >= 1, else :class:`~mwnav.checks.
+    InvalidSetting` (a ``ValueError`` and a ``TypeError``): 1 examines every order, 2 half.
+
+    Examples
+    --------
+    >>> check_gamma(np.float32(2))
+    2.0
+    >>> check_gamma(True)
+    Traceback (most recent call last):
+    ...
+    mwnav.checks.InvalidSetting: gamma must be a finite real number >= 1, got True
+    """
+    return checks.real(gamma, "gamma", lo=1)
 
 
 def _feistel(x: np.ndarray, keys: np.ndarray, half: int) -> np.ndarray:
@@ -178,11 +192,8 @@ def sample_size(n: int, gamma: float) -> int:
     (6, 16, 1, 6)
     """
     n = _count(n, "n", 0, MAX_N)
-    if isinstance(gamma, bool) or not isinstance(gamma, int | float | np.integer | np.floating):
-        raise ValueError(f"gamma must be a number >= 1, got {gamma!r}")
-    if not (math.isfinite(gamma) and gamma >= 1):
-        raise ValueError(f"gamma must be a finite number >= 1 (1: every order), got {gamma}")
-    return max(1, math.ceil(Fraction(math.factorial(n)) / Fraction(float(gamma))))
+    gamma = check_gamma(gamma)
+    return max(1, math.ceil(Fraction(math.factorial(n)) / Fraction(gamma)))
 
 
 def sample_orders(

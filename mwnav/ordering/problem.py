@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mwnav.interfaces import Cell, as_cell
+from mwnav.ordering.permutations import check_gamma
 
 __all__ = [
     "COSTS",
@@ -66,17 +67,6 @@ def check_cost(cost: object) -> Cost:
             f"cost must be 'euclidean', 'manhattan' or a callable cost(a, b), got {cost!r}"
         )
     return cost
-
-
-def check_gamma(gamma: object) -> float:
-    """``gamma`` as a float if it is a finite number >= 1, else a TypeError/ValueError."""
-    if isinstance(gamma, bool) or not isinstance(gamma, int | float | np.integer | np.floating):
-        raise TypeError(f"gamma must be a number >= 1, got {gamma!r}")
-    if not (math.isfinite(gamma) and gamma >= 1):
-        raise ValueError(
-            f"gamma must be a finite number >= 1 (1 examines every order, 2 half), got {gamma}"
-        )
-    return float(gamma)
 
 
 def cells(waypoints: object, name: str = "waypoints") -> list[Cell]:

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
+from mwnav import checks
 from mwnav.interfaces import Cell
 from mwnav.reference.yaw import shift_turns_towards
 
@@ -76,13 +77,8 @@ class PathConfig:
 
     def __post_init__(self) -> None:
         for name in ("resolution", "turn_resolution", "straight_resolution"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"PathConfig.{name} must be an int >= 0, got {value!r}")
-        if not (math.isfinite(self.turn_threshold) and self.turn_threshold > 0):
-            raise ValueError(
-                f"PathConfig.turn_threshold must be > 0 metres, got {self.turn_threshold!r}"
-            )
+            checks.integer(getattr(self, name), f"PathConfig.{name}", lo=0)
+        checks.positive(self.turn_threshold, "PathConfig.turn_threshold", unit="m")
 
 
 @dataclass(frozen=True, eq=False)

@@ -7,9 +7,9 @@ noise it starts from) can be compared side by side; :mod:`mwnav.sim.noise` and
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
+from mwnav import checks
 from mwnav.sim.lidar import LidarConfig
 from mwnav.sim.sensors import GpsConfig, ImuConfig, OdometryConfig
 
@@ -56,20 +56,11 @@ class SimConfig:
     odometry: OdometryConfig = field(default_factory=OdometryConfig)
 
     def __post_init__(self) -> None:
-        def number(v: object) -> bool:
-            return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-
-        if not (number(self.physics_dt) and 0 < self.physics_dt <= 0.1):
-            # Above 0.1 s a 1 m/s robot moves 10 cm per substep: contacts get coarse.
-            raise ValueError(f"SimConfig.physics_dt must be in (0, 0.1] s, got {self.physics_dt!r}")
-        if not (number(self.mass) and self.mass > 0):
-            raise ValueError(f"SimConfig.mass must be a positive number (kg), got {self.mass!r}")
-        if not (number(self.friction) and self.friction >= 0):
-            raise ValueError(f"SimConfig.friction must be a number >= 0, got {self.friction!r}")
-        if not (number(self.contact_slop) and 0 <= self.contact_slop <= 0.05):
-            raise ValueError(
-                f"SimConfig.contact_slop must be in [0, 0.05] m, got {self.contact_slop!r}"
-            )
+        # Above 0.1 s a 1 m/s robot moves 10 cm per substep: contacts get coarse.
+        checks.real(self.physics_dt, "SimConfig.physics_dt", lo=0, hi=0.1, lo_open=True, unit="s")
+        checks.positive(self.mass, "SimConfig.mass", unit="kg")
+        checks.non_negative(self.friction, "SimConfig.friction")
+        checks.real(self.contact_slop, "SimConfig.contact_slop", lo=0, hi=0.05, unit="m")
         kinds = (
             ("lidar", LidarConfig),
             ("gps", GpsConfig),
@@ -78,6 +69,6 @@ class SimConfig:
         )
         for name, kind in kinds:
             if not isinstance(getattr(self, name), kind):
-                raise ValueError(
+                raise checks.InvalidSetting(
                     f"SimConfig.{name} must be a {kind.__name__}, got {getattr(self, name)!r}"
                 )

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from mwnav import checks
 from mwnav.interfaces import LidarScan
 
 __all__ = [
@@ -81,25 +82,11 @@ class LidarConfig:
     dropout: float = 0.0
 
     def __post_init__(self) -> None:
-        if isinstance(self.n_rays, bool) or not isinstance(self.n_rays, int | np.integer):
-            raise ValueError(f"LidarConfig.n_rays must be an int, got {self.n_rays!r}")
-        if self.n_rays < 1:
-            raise ValueError(f"LidarConfig.n_rays must be at least 1, got {self.n_rays}")
-        if not (_is_number(self.fov) and 0 < self.fov <= 2 * math.pi):
-            raise ValueError(f"LidarConfig.fov must be in (0, 2*pi] radians, got {self.fov!r}")
-        if not (_is_number(self.max_range) and 0 < self.max_range < math.inf):
-            raise ValueError(
-                f"LidarConfig.max_range must be a positive finite distance (m), "
-                f"got {self.max_range!r}"
-            )
-        if not (_is_number(self.noise_std) and 0 <= self.noise_std < math.inf):
-            raise ValueError(
-                f"LidarConfig.noise_std must be a finite number >= 0 (m), got {self.noise_std!r}"
-            )
-        if not (_is_number(self.dropout) and 0 <= self.dropout <= 1):
-            raise ValueError(
-                f"LidarConfig.dropout must be a probability in [0, 1], got {self.dropout!r}"
-            )
+        checks.integer(self.n_rays, "LidarConfig.n_rays", lo=1)
+        checks.real(self.fov, "LidarConfig.fov", lo=0, hi=2 * math.pi, lo_open=True, unit="rad")
+        checks.positive(self.max_range, "LidarConfig.max_range", unit="m")
+        checks.non_negative(self.noise_std, "LidarConfig.noise_std", unit="m")
+        checks.probability(self.dropout, "LidarConfig.dropout")
 
     def angles(self) -> np.ndarray:
         """Ray angles (rad) in the robot frame, from ``-fov/2`` to ``+fov/2``, evenly spaced.
@@ -110,10 +97,6 @@ class LidarConfig:
             return np.zeros(1)
         full = math.isclose(self.fov, 2 * math.pi)
         return np.linspace(-self.fov / 2, self.fov / 2, self.n_rays, endpoint=not full)
-
-
-def _is_number(value: object) -> bool:
-    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
 
 
 def cell_boxes(cells: Iterable[tuple[int, int]], cell_size: float) -> np.ndarray:

@@ -24,11 +24,11 @@ True
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from mwnav import checks
 from mwnav.interfaces import Observation
 from mwnav.reference.yaw import wrap_to_pi
 
@@ -43,20 +43,9 @@ __all__ = [
 ]
 
 
-def _number(v: object) -> bool:
-    return isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
-
-
-def _finite_number(v: object) -> bool:
-    return _number(v) and math.isfinite(v)  # type: ignore[arg-type]
-
-
 def _check_noise(owner: str, noise_std: object, dropout: object) -> None:
-    number = _number
-    if not (number(noise_std) and 0 <= noise_std < math.inf):  # type: ignore[operator]
-        raise ValueError(f"{owner}.noise_std must be a finite number >= 0, got {noise_std!r}")
-    if not (number(dropout) and 0 <= dropout <= 1):  # type: ignore[operator]
-        raise ValueError(f"{owner}.dropout must be a probability in [0, 1], got {dropout!r}")
+    checks.non_negative(noise_std, f"{owner}.noise_std")
+    checks.probability(dropout, f"{owner}.dropout")
 
 
 @dataclass(frozen=True)
@@ -94,22 +83,17 @@ class GpsConfig:
 
     def __post_init__(self) -> None:
         _check_noise("GpsConfig", self.noise_std, self.dropout)
-        bias = self.bias
-        if not (
-            isinstance(bias, tuple | list)
-            and len(bias) == 2
-            and all(_finite_number(b) for b in bias)
-        ):
-            raise ValueError(f"GpsConfig.bias must be two finite numbers (m), got {bias!r}")
-        object.__setattr__(self, "bias", (float(bias[0]), float(bias[1])))
+        object.__setattr__(self, "bias", checks.reals(self.bias, "GpsConfig.bias (m)", size=2))
         if not isinstance(self.outages, tuple | list):
-            raise ValueError(f"GpsConfig.outages must be a tuple of (t0, t1), got {self.outages!r}")
+            raise checks.InvalidSetting(
+                f"GpsConfig.outages must be a tuple of (t0, t1), got {self.outages!r}"
+            )
         outages = []
         for k, span in enumerate(self.outages):
             ok = isinstance(span, tuple | list) and len(span) == 2
-            ok = ok and all(_number(t) and not math.isnan(t) for t in span)
+            ok = ok and all(checks.is_real(t, finite=False) for t in span)
             if not (ok and 0 <= span[0] < span[1]):
-                raise ValueError(
+                raise checks.InvalidSetting(
                     f"GpsConfig.outages[{k}] must be (t0, t1) with 0 <= t0 < t1 (s), got {span!r}"
                 )
             outages.append((float(span[0]), float(span[1])))
@@ -183,12 +167,10 @@ class OdometryConfig:
 
     def __post_init__(self) -> None:
         _check_noise("OdometryConfig", self.noise_std, self.dropout)
-        if not isinstance(self.enabled, bool):
-            raise ValueError(f"OdometryConfig.enabled must be a bool, got {self.enabled!r}")
-        if not (_finite_number(self.scale_error) and -1 < self.scale_error < 1):
-            raise ValueError(
-                f"OdometryConfig.scale_error must be a number in (-1, 1), got {self.scale_error!r}"
-            )
+        checks.boolean(self.enabled, "OdometryConfig.enabled")
+        checks.real(
+            self.scale_error, "OdometryConfig.scale_error", lo=-1, hi=1, lo_open=True, hi_open=True
+        )
 
 
 def _dropped(dropout: float, rng: np.random.Generator) -> bool:
