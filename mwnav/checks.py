@@ -141,7 +141,8 @@ def real(
     hi_open: bool = False,
     finite: bool = True,
     unit: str = "",
-) -> float:
+    optional: bool = False,
+) -> float | None:
     """``value`` as a float if it is a real number in the bounds, else :class:`InvalidSetting`.
 
     Parameters
@@ -156,6 +157,8 @@ def real(
         Refuse infinities (NaN is always refused).
     unit : str
         Appended to the allowed range in the message, e.g. ``"m"``.
+    optional : bool
+        Accept ``None`` as well (and return it).
 
     Examples
     --------
@@ -170,14 +173,19 @@ def real(
     ...
     mwnav.checks.InvalidSetting: SimConfig.physics_dt must be a ... number in (0, 0.1] s, got 0.2
     """
+    if optional and value is None:
+        return None
     kind = "a finite real number" if finite else "a real number"
     if not is_real(value, finite=finite) or not _inside(float(value), lo, hi, lo_open, hi_open):  # type: ignore[arg-type]
         allowed = kind + _bounds(lo, hi, lo_open, hi_open) + (f" {unit}" if unit else "")
+        allowed += " or None" if optional else ""
         raise InvalidSetting(f"{name} must be {allowed}, got {shown(value)}")
     return float(value)  # type: ignore[arg-type]
 
 
-def positive(value: object, name: str, *, finite: bool = True, unit: str = "") -> float:
+def positive(
+    value: object, name: str, *, finite: bool = True, unit: str = "", optional: bool = False
+) -> float | None:
     """A real number > 0 (finite unless ``finite=False``).
 
     Examples
@@ -189,7 +197,7 @@ def positive(value: object, name: str, *, finite: bool = True, unit: str = "") -
     ...
     mwnav.checks.InvalidSetting: NavigatorConfig.cruise_speed must be a finite real number > 0, ...
     """
-    return real(value, name, lo=0, lo_open=True, finite=finite, unit=unit)
+    return real(value, name, lo=0, lo_open=True, finite=finite, unit=unit, optional=optional)
 
 
 def non_negative(value: object, name: str, *, finite: bool = True, unit: str = "") -> float:

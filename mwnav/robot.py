@@ -53,7 +53,7 @@ class DiffDrive:
     >>> mwnav.DiffDrive(wheel_radius=0)
     Traceback (most recent call last):
     ...
-    ValueError: DiffDrive.wheel_radius must be a positive finite number, got 0
+    mwnav.checks.InvalidSetting: DiffDrive.wheel_radius must be a finite real number > 0, got 0
     """
 
     diameter: float = 0.54

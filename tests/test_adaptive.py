@@ -49,8 +49,11 @@ def test_schedule_follows_the_paper():
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"turn": (1, 1, 1, 1)}, "WeightSchedule.turn must be 5 non-negative"),
-        ({"straight": (1, 1, -1, 1, 1)}, "WeightSchedule.straight must be 5 non-negative"),
+        ({"turn": (1, 1, 1, 1)}, "WeightSchedule.turn must be 5 finite real numbers >= 0"),
+        (
+            {"straight": (1, 1, -1, 1, 1)},
+            "WeightSchedule.straight must be 5 finite real numbers >= 0",
+        ),
         ({"turn_enter": 0.2, "turn_exit": 0.3}, "WeightSchedule.turn_exit must satisfy"),
         ({"align_enter": 0.4, "align_exit": 0.5}, "WeightSchedule.align_exit must satisfy"),
     ],
@@ -157,10 +160,13 @@ def test_paper_weights_scale_controls_by_the_model_units():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"tolerance": 0.0}, "YawHoldSchedule.tolerance must be > 0 rad, got 0.0"),
-        ({"hold_ticks": -1}, "YawHoldSchedule.hold_ticks must be >= 0, got -1"),
-        ({"hold_ticks": 2.5}, "YawHoldSchedule.hold_ticks must be an int, got 2.5"),
-        ({"settled": (1, 2, 3)}, "YawHoldSchedule.settled must be 5 non-negative"),
+        (
+            {"tolerance": 0.0},
+            "YawHoldSchedule.tolerance must be a finite real number > 0 rad, got 0.0",
+        ),
+        ({"hold_ticks": -1}, "YawHoldSchedule.hold_ticks must be an int >= 0, got -1"),
+        ({"hold_ticks": 2.5}, "YawHoldSchedule.hold_ticks must be an int >= 0, got 2.5"),
+        ({"settled": (1, 2, 3)}, "YawHoldSchedule.settled must be 5 finite real numbers >= 0"),
     ],
 )
 def test_yaw_hold_schedule_checks_its_fields(kwargs, match):

@@ -95,7 +95,9 @@ def test_switch_tied_weights_follow_the_authors_overrides():
     slow = tied.mpc_for(Features(turn_correction=False), MPCConfig())
     assert slow.v_bounds == pytest.approx((-2 * r, 2 * r))
     assert tied.mpc_for(Features(), MPCConfig()).v_bounds == pytest.approx((-10.15 * r, 10.15 * r))
-    with pytest.raises(ValueError, match="SwitchTiedWeights.v_bounds must be finite with lo < hi"):
+    with pytest.raises(
+        ValueError, match=r"SwitchTiedWeights.v_bounds must be \(lo, hi\) finite with lo < hi"
+    ):
         replace(tied, v_bounds=(1.0, -1.0))
 
 
@@ -144,7 +146,9 @@ def test_guarded_cells_are_kept_free_only_near_the_robot():
     assert near.add_scan((1.8, 1.5), *_face_hits(80), robot_cell=(1, 1)) == set()  # 0.7 m away
     far = KnownMap(4, config=config, scan_votes=rule, guarded=[(2, 1)])
     assert far.add_scan((0.5, 1.5), *_face_hits(80), robot_cell=(0, 1)) == {(2, 1)}
-    with pytest.raises(ValueError, match="ScanVoteRule.protect_radius must be >= 0 metres"):
+    with pytest.raises(
+        ValueError, match="ScanVoteRule.protect_radius must be a finite real number >= 0 m"
+    ):
         ScanVoteRule(protect_radius=-1.0)
 
 
@@ -192,7 +196,7 @@ def test_a_stopped_robot_reaches_within_the_wider_tolerance():
         ({"speed_reference": "fast"}, "NavigatorConfig.speed_reference must be one of"),
         ({"nearest_by": "xyz"}, "NavigatorConfig.nearest_by must be one of"),
         ({"adaptive_horizon": 1}, "NavigatorConfig.adaptive_horizon must be a bool"),
-        ({"end_speed": math.nan}, "NavigatorConfig.end_speed must be a finite number"),
+        ({"end_speed": math.nan}, "NavigatorConfig.end_speed must be a finite real number"),
         ({"horizon_margin": -1}, "NavigatorConfig.horizon_margin must be an int >= 0"),
     ],
 )

@@ -232,9 +232,9 @@ def test_malformed_readings_are_errors_not_dropouts():
         est.update_gps((1.0, 2.0, 3.0))
     with pytest.raises(TypeError, match="imu_yaw must be 1 number"):
         est.update_imu("north")
-    with pytest.raises(ValueError, match="dt must be > 0"):
+    with pytest.raises(ValueError, match="dt must be a finite real number > 0 s"):
         est.step(None, None, (0.1, 0.0), 0.0)
-    with pytest.raises(ValueError, match="v must be a finite number"):
+    with pytest.raises(ValueError, match="v must be a finite real number"):
         est.predict(math.nan, 0.0, DT)
     with pytest.raises(ValueError, match="pose0 must be three finite numbers"):
         PoseEstimator((0.0, math.nan, 0.0))

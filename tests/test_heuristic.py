@@ -103,7 +103,9 @@ def test_auto_is_exact_up_to_its_limit_and_heuristic_beyond(monkeypatch):
 
 
 def test_heuristic_config_is_checked():
-    with pytest.raises(ValueError, match="HeuristicConfig.seconds must be a finite number > 0"):
+    with pytest.raises(
+        ValueError, match="HeuristicConfig.seconds must be a finite real number > 0 s"
+    ):
         HeuristicConfig(seconds=math.inf)
     with pytest.raises(ValueError, match="HeuristicConfig.kicks must be an int >= 0, got -1"):
         HeuristicConfig(kicks=-1)

@@ -246,7 +246,7 @@ def test_zero_and_one_waypoints():
 )
 @pytest.mark.parametrize("method", ALL)
 def test_bad_gamma_for_every_method(gamma, error, method):
-    with pytest.raises(error, match=r"gamma must be a (finite )?number >= 1"):
+    with pytest.raises(error, match="gamma must be a finite real number >= 1"):
         order_waypoints((0, 0), [(1, 1)], (2, 2), method=method, gamma=gamma)
 
 

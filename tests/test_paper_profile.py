@@ -19,8 +19,11 @@ from mwnav.reference.paths import PathConfig
     "kwargs, match",
     [
         ({"replan": "always"}, "NavigatorConfig.replan must be one of .*'always'"),
-        ({"reach_yaw_tolerance": 0.0}, "reach_yaw_tolerance must be a positive number or None"),
-        ({"reach_yaw_tolerance": math.nan}, "reach_yaw_tolerance must be a positive number"),
+        (
+            {"reach_yaw_tolerance": 0.0},
+            "reach_yaw_tolerance must be a finite real number > 0 or None",
+        ),
+        ({"reach_yaw_tolerance": math.nan}, "reach_yaw_tolerance must be a finite real number > 0"),
     ],
 )
 def test_new_settings_are_checked(kwargs, match):

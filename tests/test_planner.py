@@ -103,7 +103,7 @@ def test_probabilistic_and_auto():
 def test_arguments_are_checked():
     with pytest.raises(ValueError, match="unknown method 'fast'"):
         OrderingPlanner(method="fast")
-    with pytest.raises(ValueError, match="gamma must be a finite number >= 1"):
+    with pytest.raises(ValueError, match="gamma must be a finite real number >= 1"):
         OrderingPlanner(gamma=0.5)
     planner = OrderingPlanner()
     with pytest.raises(TypeError, match=r"remaining\[1\] must be a pair of ints"):

@@ -43,9 +43,9 @@ def test_defaults_are_tiago_like():
 @pytest.mark.parametrize(
     ("field", "value", "message"),
     [
-        ("wheel_radius", 0.0, "wheel_radius must be a positive"),
-        ("max_wheel_speed", float("nan"), "max_wheel_speed must be a positive"),
-        ("diameter", -1.0, "diameter must be a positive"),
+        ("wheel_radius", 0.0, "wheel_radius must be a finite real number > 0"),
+        ("max_wheel_speed", float("nan"), "max_wheel_speed must be a finite real number > 0"),
+        ("diameter", -1.0, "diameter must be a finite real number > 0"),
         ("wheel_separation", 0.6, "wheel_separation (0.6) must not exceed the base diameter"),
     ],
 )

@@ -102,7 +102,7 @@ class MapConfig:
     >>> MapConfig(hit_push=-1.0)
     Traceback (most recent call last):
     ...
-    ValueError: MapConfig.hit_push must be a finite number >= 0, got -1.0
+    mwnav.checks.InvalidSetting: MapConfig.hit_push must be a finite real number >= 0, got -1.0
     >>> MapConfig.paper().l_free  # the paper counts hits only
     0.0
     """
@@ -144,8 +144,9 @@ class MapConfig:
             )
         for name in ("confirm_hits", "confirm_views"):
             checks.integer(getattr(self, name), f"MapConfig.{name}", lo=1)
-        if self.max_range is not None:
-            checks.positive(self.max_range, "MapConfig.max_range (or None)", finite=False, unit="m")
+        checks.positive(
+            self.max_range, "MapConfig.max_range", finite=False, unit="m", optional=True
+        )
 
     @classmethod
     def paper(cls) -> MapConfig:

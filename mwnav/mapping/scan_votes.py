@@ -35,7 +35,7 @@ class ScanVoteRule:
     >>> ScanVoteRule(block_over=-1)
     Traceback (most recent call last):
     ...
-    ValueError: ScanVoteRule.block_over must be an int >= 0, got -1
+    mwnav.checks.InvalidSetting: ScanVoteRule.block_over must be an int >= 0, got -1
     """
 
     block_over: int = 65

@@ -78,8 +78,9 @@ class MissionConfig:
     mpc: MPCConfig | None = None
 
     def __post_init__(self) -> None:
-        if self.control_period is not None:
-            checks.positive(self.control_period, "MissionConfig.control_period (or None)", unit="s")
+        checks.positive(
+            self.control_period, "MissionConfig.control_period", unit="s", optional=True
+        )
         if self.mpc is not None and not isinstance(self.mpc, MPCConfig):
             raise TypeError(
                 f"MissionConfig.mpc must be an MPCConfig or None, got {type(self.mpc).__name__}"

@@ -86,7 +86,7 @@ class MPCConfig:
     >>> mwnav.MPCConfig(v_bounds=(1.0, 0.0))
     Traceback (most recent call last):
     ...
-    ValueError: MPCConfig.v_bounds must be (lo, hi) with lo < hi, got (1.0, 0.0)
+    mwnav.checks.InvalidSetting: MPCConfig.v_bounds must be (lo, hi) ... lo < hi, got (1.0, 0.0)
     """
 
     horizon: int = 20

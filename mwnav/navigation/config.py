@@ -7,7 +7,7 @@ Examples
 >>> NavigatorConfig(max_recoveries=-1)
 Traceback (most recent call last):
 ...
-ValueError: NavigatorConfig.max_recoveries must be an int >= 0, got -1
+mwnav.checks.InvalidSetting: NavigatorConfig.max_recoveries must be an int >= 0, got -1
 """
 
 from __future__ import annotations
@@ -197,10 +197,9 @@ class NavigatorConfig:
             checks.one_of(getattr(self, name), f"NavigatorConfig.{name}", allowed)
         checks.real(self.backoff_speed, "NavigatorConfig.backoff_speed", hi=0, hi_open=True)
         checks.non_negative(self.point_radius, "NavigatorConfig.point_radius", unit="m")
-        if self.reach_yaw_tolerance is not None:
-            checks.positive(
-                self.reach_yaw_tolerance, "NavigatorConfig.reach_yaw_tolerance (or None)"
-            )
+        checks.positive(
+            self.reach_yaw_tolerance, "NavigatorConfig.reach_yaw_tolerance", optional=True
+        )
         kinds = {
             "path": (PathConfig,),
             "map": (MapConfig,),

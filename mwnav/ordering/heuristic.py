@@ -61,7 +61,7 @@ class HeuristicConfig:
     >>> HeuristicConfig(seconds=0.0)
     Traceback (most recent call last):
     ...
-    ValueError: HeuristicConfig.seconds must be a finite number > 0, got 0.0
+    mwnav.checks.InvalidSetting: HeuristicConfig.seconds must be a finite real number > 0 s, got 0.0
     """
 
     seconds: float = 0.015

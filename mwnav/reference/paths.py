@@ -53,7 +53,7 @@ class PathConfig:
     >>> PathConfig(turn_resolution=-1)
     Traceback (most recent call last):
     ...
-    ValueError: PathConfig.turn_resolution must be an int >= 0, got -1
+    mwnav.checks.InvalidSetting: PathConfig.turn_resolution must be an int >= 0, got -1
     """
 
     resolution: int = 4

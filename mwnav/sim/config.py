@@ -43,7 +43,7 @@ class SimConfig:
     >>> SimConfig(physics_dt=0)
     Traceback (most recent call last):
     ...
-    ValueError: SimConfig.physics_dt must be in (0, 0.1] s, got 0
+    mwnav.checks.InvalidSetting: SimConfig.physics_dt must be a ... number in (0, 0.1] s, got 0
     """
 
     physics_dt: float = 0.01

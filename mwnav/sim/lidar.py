@@ -72,7 +72,7 @@ class LidarConfig:
     >>> LidarConfig(dropout=1.5)
     Traceback (most recent call last):
     ...
-    ValueError: LidarConfig.dropout must be a probability in [0, 1], got 1.5
+    mwnav.checks.InvalidSetting: LidarConfig.dropout must be a probability in [0, 1], got 1.5
     """
 
     n_rays: int = 667

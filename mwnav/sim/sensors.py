@@ -69,11 +69,11 @@ class GpsConfig:
     >>> GpsConfig(noise_std=-1)
     Traceback (most recent call last):
     ...
-    ValueError: GpsConfig.noise_std must be a finite number >= 0, got -1
+    mwnav.checks.InvalidSetting: GpsConfig.noise_std must be a finite real number >= 0, got -1
     >>> GpsConfig(outages=((5.0, 2.0),))
     Traceback (most recent call last):
     ...
-    ValueError: GpsConfig.outages[0] must be (t0, t1) with 0 <= t0 < t1 (s), got (5.0, 2.0)
+    mwnav.checks.InvalidSetting: GpsConfig.outages[0] must be (t0, t1) with 0 <= t0 < t1 (s), ...
     """
 
     noise_std: float = 0.0
@@ -121,7 +121,7 @@ class ImuConfig:
     >>> ImuConfig(dropout=2)
     Traceback (most recent call last):
     ...
-    ValueError: ImuConfig.dropout must be a probability in [0, 1], got 2
+    mwnav.checks.InvalidSetting: ImuConfig.dropout must be a probability in [0, 1], got 2
     """
 
     noise_std: float = 0.0
