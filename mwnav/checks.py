@@ -42,6 +42,8 @@ from pathlib import Path
 __all__ = [
     "InvalidSetting",
     "boolean",
+    "describe_int",
+    "describe_real",
     "folder_to_write",
     "integer",
     "interval",
@@ -58,6 +60,7 @@ __all__ = [
 ]
 
 NAME_MAX = 255  # bytes in one file or folder name: ext4, xfs, btrfs, tmpfs and APFS
+PATH_MAX = 4096  # bytes in a whole path, on Linux
 
 
 class InvalidSetting(ValueError, TypeError):
@@ -175,12 +178,43 @@ def real(
     """
     if optional and value is None:
         return None
-    kind = "a finite real number" if finite else "a real number"
     if not is_real(value, finite=finite) or not _inside(float(value), lo, hi, lo_open, hi_open):  # type: ignore[arg-type]
-        allowed = kind + _bounds(lo, hi, lo_open, hi_open) + (f" {unit}" if unit else "")
-        allowed += " or None" if optional else ""
+        allowed = describe_real(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, finite=finite)
+        allowed += (f" {unit}" if unit else "") + (" or None" if optional else "")
         raise InvalidSetting(f"{name} must be {allowed}, got {shown(value)}")
     return float(value)  # type: ignore[arg-type]
+
+
+def describe_real(
+    *,
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    finite: bool = True,
+) -> str:
+    """What :func:`real` allows, in words (the command line's messages use it too).
+
+    Examples
+    --------
+    >>> describe_real(lo=1)
+    'a finite real number >= 1'
+    >>> describe_real(lo=0, hi=3600, lo_open=True)
+    'a finite real number in (0, 3600]'
+    """
+    kind = "a finite real number" if finite else "a real number"
+    return kind + _bounds(lo, hi, lo_open, hi_open)
+
+
+def describe_int(lo: int | None = None, hi: int | None = None) -> str:
+    """What :func:`integer` allows, in words.
+
+    Examples
+    --------
+    >>> describe_int(0, 9), describe_int(1)
+    ('an int from 0 to 9', 'an int >= 1')
+    """
+    return "an int" + _bounds(lo, hi, False, False)
 
 
 def positive(
@@ -242,9 +276,7 @@ def integer(value: object, name: str, *, lo: int | None = None, hi: int | None =
     mwnav.checks.InvalidSetting: ContactConfig.max_contacts must be an int >= 0, got 2.0
     """
     if not (is_integer(value) and _inside(int(value), lo, hi, False, False)):  # type: ignore[call-overload]
-        raise InvalidSetting(
-            f"{name} must be an int{_bounds(lo, hi, False, False)}, got {shown(value)}"
-        )
+        raise InvalidSetting(f"{name} must be {describe_int(lo, hi)}, got {shown(value)}")
     return int(value)  # type: ignore[call-overload]
 
 
@@ -292,6 +324,11 @@ def _path(value: object, name: str) -> Path:
     if not isinstance(value, str | os.PathLike):
         raise InvalidSetting(f"{name} must be a path (str or Path), got {shown(value)}")
     path = Path(value).expanduser()
+    if len(os.fsencode(str(path))) >= PATH_MAX:
+        raise InvalidSetting(
+            f"{name} {shown(str(path))}: a path of {len(os.fsencode(str(path)))} bytes; the "
+            f"file system allows fewer than {PATH_MAX}"
+        )
     for part in path.parts:
         size = len(os.fsencode(part))
         if size > NAME_MAX:

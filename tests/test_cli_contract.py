@@ -53,13 +53,13 @@ VALID = {
 
 # (argv, the words the one line must contain); "{tmp}" is a fresh folder, "{file}" a file in it.
 CASES = [
-    (["run", "--gamma", "nan"], ["--gamma", "'nan'", "finite number >= 1"]),
+    (["run", "--gamma", "nan"], ["--gamma", "'nan'", "finite real number >= 1"]),
     (["run", "--gamma", "inf", "--method", "exact"], ["--gamma", "'inf'"]),
     (["run", "--gamma", "0"], ["--gamma", "'0'", ">= 1"]),
     (["run", "--seed", "-5"], ["--seed", "'-5'", "from 0"]),
-    (["run", "--seed", "1.5"], ["--seed", "'1.5'", "integer"]),
-    (["run", "--seed", "9" * 5000], ["--seed", "integer"]),
-    (["run", "--max-time", "0"], ["--max-time", "'0'", "> 0"]),
+    (["run", "--seed", "1.5"], ["--seed", "'1.5'", "an int from 0"]),
+    (["run", "--seed", "9" * 5000], ["--seed", "an int", "5002 characters"]),
+    (["run", "--max-time", "0"], ["--max-time", "'0'", "in (0, 3600]"]),
     (["run", "--max-time", "-1"], ["--max-time", "'-1'"]),
     (["run", "--max-time", "nan"], ["--max-time", "'nan'"]),
     (["run", "--max-time", "1e400"], ["--max-time", "'1e400'"]),

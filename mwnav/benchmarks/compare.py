@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from mwnav.benchmarks.mission import add_world_options, machine
-from mwnav.cli.checks import Parser, UsageError, int_range
+from mwnav.cli.checks import Parser, UsageError, command_parser, int_range, world_seed
 
 __all__ = ["WORKER", "main"]
 
@@ -151,13 +151,11 @@ def _checkout(text: str) -> Path:
 
 
 def _parser() -> Parser:
-    p = Parser(prog="mwnav bench compare", description=__doc__.split("\n")[0])
+    p = command_parser("bench compare", __doc__)
     p.add_argument("baseline", help="checkout A (a directory holding mwnav/)")
     p.add_argument("candidate", help="checkout B, compared with A")
     p.add_argument("--worlds", type=int_range(1, 10_000), default=10, help="worlds (default 10)")
-    p.add_argument(
-        "--seed", type=int_range(0, 2**32 - 1), default=0, help="first world seed (default 0)"
-    )
+    p.add_argument("--seed", type=world_seed, default=0, help="first world seed (default 0)")
     add_world_options(p)
     return p
 

@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from mwnav.cli.checks import Parser, float_range, int_range
+from mwnav.cli.checks import Parser, command_parser, float_range, int_range, world_seed
 
 __all__ = ["build_parser", "consistency", "main"]
 
@@ -118,7 +118,7 @@ def build_parser() -> Parser:
     """The argument parser of ``mwnav bench consistency``."""
     from mwnav.cli.run import FAULT_NAMES, NOISE_NAMES
 
-    p = Parser(prog="mwnav bench consistency", description=__doc__.split("\n\n")[0])
+    p = command_parser("bench consistency", __doc__)
     p.add_argument(
         "--worlds", type=int_range(1, 100_000), default=10, help="worlds per fault (default 10)"
     )
@@ -128,7 +128,7 @@ def build_parser() -> Parser:
         help=f"sensor faults, one row each ({', '.join(FAULT_NAMES)}; default none)",
     )  # fmt: skip
     p.add_argument(
-        "--first-seed", type=int_range(0, 2**32 - 1), default=FIRST_SEED,
+        "--first-seed", type=world_seed, default=FIRST_SEED,
         help=f"(default {FIRST_SEED})",
     )  # fmt: skip
     p.add_argument(

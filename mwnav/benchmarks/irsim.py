@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from mwnav.benchmarks.mission import machine
-from mwnav.cli.checks import Parser, UsageError, int_range
+from mwnav.cli.checks import Parser, UsageError, command_parser, int_range, world_seed
 from mwnav.sim.lidar import cell_boxes, wall_boxes
 
 __all__ = ["irsim_world", "main"]
@@ -87,9 +87,9 @@ def _cpu_ms(f, repeat: int = 3) -> float:
 
 
 def _parser() -> Parser:
-    p = Parser(prog="mwnav bench irsim", description=__doc__.split("\n")[0])
+    p = command_parser("bench irsim", __doc__)
     p.add_argument("--worlds", type=int_range(1, 1000), default=3, help="worlds (default 3)")
-    p.add_argument("--seed", type=int_range(0, 2**32 - 1), default=0, help="first world seed")
+    p.add_argument("--seed", type=world_seed, default=0, help="first world seed")
     p.add_argument("--size", type=int_range(2, 60), default=10, help="cells per side (default 10)")
     p.add_argument("--poses", type=int_range(1, 1000), default=20, help="poses per world")
     return p

@@ -29,7 +29,7 @@ import platform
 
 import numpy as np
 
-from mwnav.cli.checks import Parser, int_range
+from mwnav.cli.checks import Parser, command_parser, int_range, world_seed
 from mwnav.cli.run import NOISE_NAMES, parse_obstacles
 from mwnav.experiments.command import cpu_model
 from mwnav.mpc.config import SOLVERS
@@ -114,16 +114,14 @@ def add_world_options(p: Parser) -> None:
 
 
 def _parser() -> Parser:
-    p = Parser(prog="mwnav bench mission", description=__doc__.split("\n")[0])
+    p = command_parser("bench mission", __doc__)
     p.add_argument(
         "--worlds",
         type=int_range(1, 10_000),
         default=5,
         help="random worlds per solver (default 5)",
     )
-    p.add_argument(
-        "--seed", type=int_range(0, 2**32 - 1), default=0, help="first world seed (default 0)"
-    )
+    p.add_argument("--seed", type=world_seed, default=0, help="first world seed (default 0)")
     p.add_argument(
         "--solvers", nargs="+", choices=SOLVERS, default=["ipopt", "rti"], help="MPC solvers"
     )

@@ -18,7 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from mwnav.cli.checks import Parser, int_range
+from mwnav.cli.checks import command_parser, int_range
 from mwnav.mpc import MPC, MPCConfig
 from mwnav.robot import step
 
@@ -98,7 +98,7 @@ def measure(config: MPCConfig, problems: list, reference: np.ndarray, repeats: i
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = Parser(prog="mwnav bench mpc", description=__doc__.splitlines()[0])
+    parser = command_parser("bench mpc", __doc__)
     parser.add_argument(
         "--horizons", type=int_range(1, 200), nargs="+", default=[10, 20, 40], help="N, 1-200"
     )

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 
-from mwnav.cli.checks import Parser, float_range, int_range
+from mwnav.cli.checks import Parser, command_parser, float_range, int_range
 
 __all__ = ["build_parser", "main", "serpentine"]
 
@@ -57,7 +57,7 @@ def build_parser() -> Parser:
     """The argument parser of ``mwnav bench narrow``."""
     from mwnav.cli.run import NOISE_NAMES
 
-    p = Parser(prog="mwnav bench narrow", description=__doc__.split("\n\n")[0])
+    p = command_parser("bench narrow", __doc__)
     p.add_argument(
         "--cells", type=float_range(0, open_lo=True), nargs="+",
         default=[0.55, 0.6, 0.65, 0.7, 0.8, 1.0],

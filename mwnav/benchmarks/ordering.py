@@ -22,7 +22,6 @@ every returned tour is what the gap columns compare.
 
 from __future__ import annotations
 
-import argparse
 import itertools
 import os
 import platform
@@ -37,6 +36,7 @@ from functools import partial
 import numpy as np
 
 from mwnav import ordering
+from mwnav.cli.checks import Parser, command_parser, int_range, world_seed
 from mwnav.ordering.heuristic import fast_tsp_matrix, open_path
 from mwnav.ordering.problem import path_cost, problem
 from mwnav.world import GridWorld
@@ -303,45 +303,45 @@ def large_table(rows: list[Row]) -> str:
     return "\n".join(lines)
 
 
+def build_parser() -> Parser:
+    """The argument parser of ``mwnav bench ordering``: every count checked while parsing."""
+    p = command_parser("bench ordering", __doc__)
+    p.add_argument(
+        "--sizes", type=int_range(1, ordering.MAX_EXACT), nargs="*",
+        default=[8, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20],
+        help=f"waypoint counts of the exact rows, 1-{ordering.MAX_EXACT} "
+        "(default: 8 10 11 12 14-20)",
+    )  # fmt: skip
+    p.add_argument(
+        "--large", type=int_range(3, 400), nargs="*", default=[30, 50, 100],
+        help="waypoint counts of the heuristic rows on 30 x 30 worlds, 3-400 (a 30 x 30 "
+        "world's free cells; default: 30 50 100)",
+    )  # fmt: skip
+    p.add_argument(
+        "--replans", type=int_range(1, 20), nargs="*", default=[14, 18],
+        help="waypoint counts of the replanning rows, 20 starts each, 1-20 (default: 14 18)",
+    )  # fmt: skip
+    p.add_argument(
+        "--heuristic-replans", type=int_range(13, 400), nargs="*", default=[30, 50, 100],
+        help="waypoint counts of the heuristic replanning rows, 13-400 (default: 30 50 100)",
+    )  # fmt: skip
+    p.add_argument(
+        "--repeats", type=int_range(1, 10_000), default=3, help="calls per instance (default 3)"
+    )
+    p.add_argument(
+        "--instances", type=int_range(1, 10_000), default=3, help="worlds per size (default 3)"
+    )
+    p.add_argument("--seed", type=world_seed, default=0, help="seed of the worlds (default 0)")
+    p.add_argument(
+        "--max-factorial", type=int_range(1, 12), default=11,
+        help="largest n for best_cost and probabilistic, 1-12: O(n!) (default 11)",
+    )  # fmt: skip
+    return p
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the ordering benchmark and print its tables; returns the exit code."""
-    parser = argparse.ArgumentParser(
-        prog="mwnav bench ordering", description=__doc__.split("\n")[0]
-    )
-    parser.add_argument(
-        "--sizes", type=int, nargs="*", default=[8, 10, 11, 12, 14, 15, 16, 17, 18, 19, 20],
-        help="waypoint counts of the exact rows (default: 8 10 11 12 14-20)",
-    )  # fmt: skip
-    parser.add_argument(
-        "--large", type=int, nargs="*", default=[30, 50, 100],
-        help="waypoint counts of the heuristic rows, on 30 x 30 worlds (default: 30 50 100)",
-    )  # fmt: skip
-    parser.add_argument(
-        "--replans", type=int, nargs="*", default=[14, 18],
-        help="waypoint counts of the replanning rows, 20 starts each (default: 14 18)",
-    )  # fmt: skip
-    parser.add_argument(
-        "--heuristic-replans", type=int, nargs="*", default=[30, 50, 100],
-        help="waypoint counts of the heuristic replanning rows (default: 30 50 100)",
-    )  # fmt: skip
-    parser.add_argument("--repeats", type=int, default=3, help="calls per instance (default 3)")
-    parser.add_argument("--instances", type=int, default=3, help="worlds per size (default 3)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the worlds (default 0)")
-    parser.add_argument(
-        "--max-factorial", type=int, default=11,
-        help="largest n for best_cost and probabilistic (default 11)",
-    )  # fmt: skip
-    args = parser.parse_args(argv)
-    if args.repeats < 1 or args.instances < 1:
-        parser.error("--repeats and --instances must be >= 1")
-    if any(not 1 <= n <= ordering.MAX_EXACT for n in args.sizes):
-        parser.error(f"--sizes must lie between 1 and {ordering.MAX_EXACT}")
-    if any(not 1 <= n <= 20 for n in args.replans):
-        parser.error("--replans must lie between 1 and 20")
-    if any(not 13 <= n <= 400 for n in args.heuristic_replans):
-        parser.error("--heuristic-replans must lie between 13 and 400")
-    if any(not 3 <= n <= 400 for n in args.large):
-        parser.error("--large must lie between 3 and 400 (a 30 x 30 world's free cells)")
+    args = build_parser().parse_args(argv)
     t0 = time.perf_counter()
     rows, large = [], []
     common = {"instances": args.instances, "repeats": args.repeats, "seed": args.seed}

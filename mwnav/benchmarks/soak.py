@@ -35,14 +35,18 @@ from mwnav.benchmarks.soak_report import is_clean, markdown, replay_command, sum
 from mwnav.cli.checks import (
     MAX_JOBS,
     Parser,
+    command_parser,
     float_range,
     int_range,
+    job_count,
     output_dir,
     scheduler_address,
+    world_seed,
 )
 from mwnav.experiments.command import record_run
 from mwnav.experiments.report import write_csv
 from mwnav.experiments.runner import RunTask, Scalar, run_tasks
+from mwnav.mpc.config import SOLVERS
 from mwnav.sim.faults import FAULT_PRESETS
 from mwnav.sim.noise import NOISE_PRESETS
 
@@ -60,7 +64,6 @@ __all__ = [
 FIRST_SEED = 7_000_000
 """First world seed of a soak: far from the seeds tests (small) and tuning (1000-1999) use."""
 
-SOLVERS = ("ipopt", "fatrop", "rti")
 
 # World shapes a task can ask for: the paper's, and a small one that keeps test runs short.
 _WORLDS: dict[str, dict[str, object]] = {
@@ -200,13 +203,13 @@ def run_mission(task: RunTask) -> dict[str, Scalar]:
 
 def build_parser() -> Parser:
     """The argument parser of ``mwnav bench soak``."""
-    p = Parser(
-        prog="mwnav bench soak",
-        description=__doc__.split("\n\n")[0],
+    p = command_parser(
+        "bench soak",
+        __doc__,
         epilog=f"World seeds start at {FIRST_SEED:_} by default, away from the seeds tests and "
         "tuning use. Outputs: OUT/tasks.csv (one row per mission, resumable), OUT/soak.csv, "
         "OUT/soak.md, OUT/runs.jsonl. Exit code 0 when every mission is a clean success, 1 "
-        "otherwise, 2 for bad options.",
+        "otherwise, 2 for bad options, 3 for an internal error, 130 when interrupted.",
     )
     p.add_argument(
         "--worlds", type=int_range(1, 100_000), default=20,
@@ -231,7 +234,7 @@ def build_parser() -> Parser:
     p.add_argument("--solver", choices=SOLVERS, default="rti", help="MPC solver (default rti)")
     p.add_argument(
         "--jobs",
-        type=int_range(1, MAX_JOBS),
+        type=job_count,
         default=1,
         help=f"local worker processes (default 1, at most {MAX_JOBS}: 4 per core)",
     )
@@ -242,7 +245,7 @@ def build_parser() -> Parser:
     )
     p.add_argument(
         "--first-seed",
-        type=int_range(0, 2**32 - 1),
+        type=world_seed,
         default=FIRST_SEED,
         help=f"first world seed; worlds are S, S+1, ... (default {FIRST_SEED})",
     )

@@ -4,11 +4,11 @@ The contract (:mod:`mwnav.cli.main`): exit 0 when the command succeeded, 1 when 
 success, 2 for bad input, with ONE line on stderr naming the flag, the value and what is allowed,
 and 3 for an internal error. This module gives the pieces a command needs for the exit-2 part:
 
-- :class:`Parser`, an ``argparse.ArgumentParser`` whose errors are one line (no usage block);
-  :func:`one_line_errors` gives an existing parser the same behaviour;
-- ``type=`` functions that refuse NaN, infinities and out-of-range numbers while parsing:
-  :func:`int_range`, :func:`float_range`, and output paths by kind: :func:`output_file`,
-  :func:`output_dir`;
+- :func:`command_parser`, the one builder of every command's parser: a :class:`Parser`, an
+  ``argparse.ArgumentParser`` whose errors are one line (no usage block);
+- ``type=`` functions that refuse NaN, infinities and out-of-range numbers while parsing, in
+  the words of :mod:`mwnav.checks`: :func:`int_range`, :func:`float_range`, :data:`world_seed`,
+  :data:`job_count`, and output paths by kind: :func:`output_file`, :func:`output_dir`;
 - :class:`UsageError`, raised after parsing for input that only a combination of flags makes bad
   (``mwnav`` prints it as one line and exits 2); :func:`prepare_outputs` creates the folders of the
   output paths (or refuses them) before any work starts.
@@ -33,29 +33,31 @@ argparse.ArgumentTypeError: 'out.txt' must end in .json
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import tempfile
-import types
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any, NoReturn
+
+from mwnav import checks
 
 __all__ = [
     "EXIT_CODES",
     "FIGURE_SUFFIXES",
     "Parser",
     "UsageError",
+    "command_parser",
     "fail",
     "float_range",
     "int_range",
+    "job_count",
     "namespace_outputs",
-    "one_line_errors",
     "output_dir",
     "output_file",
     "prepare_outputs",
     "scheduler_address",
+    "world_seed",
     "shown",
 ]
 
@@ -69,6 +71,7 @@ FIGURE_SUFFIXES = (".png", ".pdf", ".svg")  # what mwnav.viz.save_figure writes 
 # Local worker processes a command may start: beyond a few per core they only compete for it
 # (and a typo such as --jobs 99999 would start that many processes).
 MAX_JOBS = 4 * (os.cpu_count() or 1)
+MAX_MISSION_TIME = 3600.0  # simulated seconds: ~24 000 ticks of records; a paper mission ~60 s
 
 
 class UsageError(ValueError):
@@ -83,6 +86,9 @@ def _one_line_error(self: argparse.ArgumentParser, message: str) -> NoReturn:
 class Parser(argparse.ArgumentParser):
     """``argparse.ArgumentParser`` with one-line errors: ``PROG: error: MESSAGE (see PROG --help)``.
 
+    Build a command's parser with :func:`command_parser`, which gives it its name, summary and
+    the exit codes as well.
+
     Examples
     --------
     >>> import contextlib, io
@@ -96,28 +102,22 @@ class Parser(argparse.ArgumentParser):
     error = _one_line_error
 
 
-def one_line_errors(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """Give an existing parser :class:`Parser`'s one-line errors (returns it)."""
-    if not isinstance(parser, Parser):
-        parser.error = types.MethodType(_one_line_error, parser)  # type: ignore[method-assign]
-    return parser
+def command_parser(name: str, doc: str | None, *, epilog: str = EXIT_CODES) -> Parser:
+    """The parser of ``mwnav NAME``: one-line errors, the first paragraph of ``doc`` as its
+    description, the exit codes (or ``epilog``) under the options. Every command builds its
+    parser with it.
+
+    Examples
+    --------
+    >>> p = command_parser("bench demo", "Time a demo.\\n\\nDetails nobody reads.")
+    >>> p.prog, p.description
+    ('mwnav bench demo', 'Time a demo.')
+    """
+    summary = " ".join((doc or "").strip().split("\n\n")[0].split())
+    return Parser(prog=f"mwnav {name}", description=summary or None, epilog=epilog)
 
 
-def shown(text: str) -> str:
-    """``repr(text)``, or its first 20 characters and its length when it is longer than 40."""
-    return repr(text) if len(text) <= 40 else f"{text[:20]!r}…({len(text)} characters)"
-
-
-def _g(value: float) -> str:
-    return str(value) if isinstance(value, int) else f"{value:g}"
-
-
-def _bounds(lo: float | None, hi: float | None, *, kind: str) -> str:
-    if lo is not None and hi is not None:
-        return f"{kind} from {_g(lo)} to {_g(hi)}"
-    if lo is not None:
-        return f"{kind} >= {_g(lo)}"
-    return f"{kind} <= {_g(hi)}" if hi is not None else kind
+shown = checks.shown
 
 
 def int_range(lo: int | None = None, hi: int | None = None) -> Callable[[str], int]:
@@ -130,19 +130,16 @@ def int_range(lo: int | None = None, hi: int | None = None) -> Callable[[str], i
     >>> int_range(0)("-5")
     Traceback (most recent call last):
     ...
-    argparse.ArgumentTypeError: must be an integer >= 0, got '-5'
+    argparse.ArgumentTypeError: must be an int >= 0, got '-5'
     """
-    allowed = _bounds(lo, hi, kind="an integer")
+    allowed = checks.describe_int(lo, hi)
 
     def parse(text: str) -> int:
         # Long digit strings are refused by length: int() of 5000 digits raises its own error.
         try:
-            value = int(text) if len(text) <= 30 else None
-        except ValueError:
-            value = None
-        if value is None or (lo is not None and value < lo) or (hi is not None and value > hi):
-            raise argparse.ArgumentTypeError(f"must be {allowed}, got {shown(text)}")
-        return value
+            return checks.integer(int(text) if len(text) <= 30 else None, "", lo=lo, hi=hi)
+        except (ValueError, checks.InvalidSetting):
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {shown(text)}") from None
 
     parse.__name__ = "integer"
     return parse
@@ -160,66 +157,55 @@ def float_range(
     >>> float_range(1.0)("inf")
     Traceback (most recent call last):
     ...
-    argparse.ArgumentTypeError: must be a finite number >= 1, got 'inf'
+    argparse.ArgumentTypeError: must be a finite real number >= 1, got 'inf'
     >>> float_range(0, 10, open_lo=True)("0")
     Traceback (most recent call last):
     ...
-    argparse.ArgumentTypeError: must be a finite number > 0 and <= 10, got '0'
+    argparse.ArgumentTypeError: must be a finite real number in (0, 10], got '0'
     """
-    if open_lo and lo is not None:
-        allowed = f"a finite number > {lo:g}" + (f" and <= {hi:g}" if hi is not None else "")
-    else:
-        allowed = _bounds(lo, hi, kind="a finite number")
+    allowed = checks.describe_real(lo=lo, hi=hi, lo_open=open_lo)
 
     def parse(text: str) -> float:
         try:
-            value = float(text) if len(text) <= 40 else math.nan
-        except ValueError:
-            value = math.nan
-        low = lo is not None and (value <= lo if open_lo else value < lo)
-        if not math.isfinite(value) or low or (hi is not None and value > hi):
-            raise argparse.ArgumentTypeError(f"must be {allowed}, got {shown(text)}")
-        return value
+            value = float(text) if len(text) <= 40 else None
+            return checks.real(value, "", lo=lo, hi=hi, lo_open=open_lo)  # type: ignore[return-value]
+        except (ValueError, checks.InvalidSetting):
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {shown(text)}") from None
 
     parse.__name__ = "number"
     return parse
 
 
-def _nearest_existing(path: Path) -> Path:
-    for parent in (path, *path.parents):
-        if parent.exists():
-            return parent
-    return Path(".")
+#: ``--seed``: the seeds ``GridWorld.random`` and numpy take.
+world_seed = int_range(0, 2**32 - 1)
+#: ``--jobs``: local worker processes, at most :data:`MAX_JOBS`.
+job_count = int_range(1, MAX_JOBS)
 
 
-def _check_name_lengths(text: str, path: Path) -> None:
-    for part in path.parts:
-        if len(part.encode()) > 255:  # NAME_MAX of ext4, xfs, btrfs, tmpfs and APFS
-            raise argparse.ArgumentTypeError(
-                f"{text[:40]!r}...: a file or folder name of {len(part.encode())} bytes; "
-                "the file system allows at most 255"
-            )
+def _argument_error(err: checks.InvalidSetting) -> argparse.ArgumentTypeError:
+    return argparse.ArgumentTypeError(str(err).strip())
 
 
 def output_file(*suffixes: str) -> Callable[[str], Path]:
     """An argparse ``type=``: a file to write, ending in one of ``suffixes`` (case-insensitive).
 
-    Refuses, while parsing, a wrong suffix, an existing directory, and a path under an existing
-    file; :func:`prepare_outputs` then creates the folder and checks that it can be written.
+    Refuses, while parsing, a wrong suffix, an existing directory, a name too long for the file
+    system and a path under an existing file (:func:`mwnav.checks.path_to_write`);
+    :func:`prepare_outputs` then creates the folder and checks that it can be written.
+
+    Examples
+    --------
+    >>> output_file(".json")("out.txt")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: 'out.txt' must end in .json
     """
-    allowed = " or ".join(suffixes)
 
     def parse(text: str) -> Path:
-        path = Path(text).expanduser()
-        _check_name_lengths(text, path)
-        if path.is_dir():
-            raise argparse.ArgumentTypeError(f"{text!r} is a directory: give a file name")
-        if path.suffix.lower() not in suffixes:
-            raise argparse.ArgumentTypeError(f"{text!r} must end in {allowed}")
-        base = _nearest_existing(path.parent)
-        if not base.is_dir():
-            raise argparse.ArgumentTypeError(f"{text!r}: {str(base)!r} is a file, not a folder")
-        return path
+        try:
+            return checks.path_to_write(text, "", suffixes=suffixes)
+        except checks.InvalidSetting as err:
+            raise _argument_error(err) from None
 
     parse.__name__ = "output file"
     return parse
@@ -233,12 +219,10 @@ def output_dir(text: str) -> Path:
     >>> output_dir("results/new")
     PosixPath('results/new')
     """
-    path = Path(text).expanduser()
-    _check_name_lengths(text, path)
-    base = _nearest_existing(path)
-    if not base.is_dir():
-        raise argparse.ArgumentTypeError(f"{text!r}: {str(base)!r} is a file, not a folder")
-    return path
+    try:
+        return checks.folder_to_write(text, "")
+    except checks.InvalidSetting as err:
+        raise _argument_error(err) from None
 
 
 def _probe(folder: Path) -> None:

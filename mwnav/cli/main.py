@@ -14,15 +14,13 @@ CasADi or pymunk, and keeps the contract every command shares:
 
 from __future__ import annotations
 
-import argparse
-import contextlib
 import importlib
 import os
 import sys
 import traceback
-from collections.abc import Iterator
 
-from mwnav.cli.checks import EXIT_CODES, Parser, UsageError, fail
+from mwnav.checks import InvalidSetting
+from mwnav.cli.checks import EXIT_CODES, UsageError, fail
 
 COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("mwnav.cli.run", "one mission in an unknown world: metrics, --png, --html, --json"),
@@ -58,31 +56,15 @@ def _split_debug(argv: list[str]) -> tuple[list[str], bool]:
     return kept, len(kept) != len(argv)
 
 
-@contextlib.contextmanager
-def _one_line_argparse_errors() -> Iterator[None]:
-    """Every ArgumentParser's errors one line while a command runs, restored afterwards.
-
-    Commands should build :class:`mwnav.cli.checks.Parser`; this keeps the contract for one that
-    builds a plain ``argparse.ArgumentParser`` (or a helper library's) all the same.
-    """
-    saved = argparse.ArgumentParser.error
-    argparse.ArgumentParser.error = Parser.error  # type: ignore[method-assign]
-    try:
-        yield
-    finally:
-        argparse.ArgumentParser.error = saved  # type: ignore[method-assign]
-
-
 def _run(name: str, argv: list[str], debug: bool) -> int:
     prog = f"mwnav {name}"
     try:
         module = importlib.import_module(COMMANDS[name][0])
-        with _one_line_argparse_errors():
-            code = module.main(argv)
+        code = module.main(argv)
     except SystemExit as exit_:  # argparse: --help (0) or a usage error (2, already printed)
         code = exit_.code
         return code if isinstance(code, int) else (0 if code is None else fail(prog, code))
-    except UsageError as err:  # bad input found after parsing: one line, exit 2
+    except (UsageError, InvalidSetting) as err:  # bad input found after parsing: one line, exit 2
         return fail(prog, str(err))
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)

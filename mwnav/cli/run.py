@@ -22,14 +22,16 @@ from pathlib import Path
 from mwnav.cli.checks import (
     EXIT_CODES,
     FIGURE_SUFFIXES,
-    Parser,
+    MAX_MISSION_TIME,
     UsageError,
+    command_parser,
     float_range,
     int_range,
     namespace_outputs,
     output_file,
     prepare_outputs,
     shown,
+    world_seed,
 )
 from mwnav.mpc.config import SOLVERS
 from mwnav.ordering import METHODS
@@ -45,7 +47,7 @@ FAULT_NAMES = (  # mwnav.sim.FAULT_PRESETS, without importing pymunk (a test kee
 MAX_WAYPOINTS = 20  # the exact solver's table at 20: 0.18 s and 92 MB (README)
 # best_cost and probabilistic walk the n! orders: 0.9 s and 2 s at 11 waypoints, x12 per extra one.
 MAX_WAYPOINTS_ENUMERATED = 11
-MAX_TIME = 3600.0  # simulated seconds: ~24 000 ticks of records; a paper mission takes ~60 s
+MAX_TIME = MAX_MISSION_TIME
 OUTPUTS = ("--png", "--json", "--html")
 
 
@@ -67,15 +69,13 @@ def parse_obstacles(text: str) -> int | tuple[int, int]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mwnav run``."""
-    p = Parser(
-        prog="mwnav run",
-        description="Drive the robot through an unknown grid world and report the paper's metrics.",
+    p = command_parser(
+        "run",
+        "Drive the robot through an unknown grid world and report the paper's metrics.",
         epilog=EXIT_CODES + ". Output folders are created; paths are checked before the mission.",
     )
     source = p.add_mutually_exclusive_group()
-    source.add_argument(
-        "--seed", type=int_range(0, 2**32 - 1), default=0, help="random paper world (default 0)"
-    )
+    source.add_argument("--seed", type=world_seed, default=0, help="random paper world (default 0)")
     source.add_argument("--world", type=Path, help="a world JSON file (see GridWorld.to_json)")
     world = p.add_argument_group("random world (GridWorld.random; not with --world)")
     world.add_argument(

@@ -293,13 +293,13 @@ def grade_folder(folder: Path, *, limits: GradeLimits | None = None) -> list[Rep
 
 def main(argv: list[str] | None = None) -> int:
     """``mwnav grade``; returns the exit code."""
-    from mwnav.cli.checks import Parser, float_range, int_range, output_file
+    from mwnav.cli.checks import command_parser, float_range, int_range, output_file
     from mwnav.cli.checks import prepare_outputs as prepare
 
-    parser = Parser(
-        prog="mwnav grade",
-        description="Run a notebook (or every notebook of a folder) in its own process and "
-        "score its exercises.",
+    parser = command_parser(
+        "grade",
+        "Run a notebook (or every notebook of a folder) in its own process and score its "
+        "exercises.",
         epilog="exit codes: 0 graded, whatever the scores; 2 bad input: a missing, unreadable "
         "or non-notebook path, or a bad flag (one line on stderr); 3 internal error (one line; "
         "the traceback with mwnav --debug)",

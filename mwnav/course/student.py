@@ -232,12 +232,12 @@ def write_student(source_dir: Path | str, out_dir: Path | str) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m mwnav.course.student [SOURCE_DIR] [OUT_DIR]``: exit 0, or 2 with one line."""
-    from mwnav.cli.checks import Parser
+    from mwnav.cli.checks import command_parser
 
-    parser = Parser(
-        prog="python -m mwnav.course.student",
-        description="Write the student notebooks: solution blocks replaced by stubs.",
+    parser = command_parser(
+        "course.student", "Write the student notebooks: solution blocks replaced by stubs."
     )
+    parser.prog = "python -m mwnav.course.student"
     parser.add_argument("source", nargs="?", default="notebooks", type=Path)
     parser.add_argument("out", nargs="?", default="build/student", type=Path)
     args = parser.parse_args(argv)

@@ -25,11 +25,13 @@ from mwnav.cli.checks import (
     MAX_JOBS,
     float_range,
     int_range,
-    one_line_errors,
+    job_count,
     output_dir,
     prepare_outputs,
     scheduler_address,
+    world_seed,
 )
+from mwnav.experiments.costs import COSTS
 from mwnav.experiments.report import write_csv
 from mwnav.experiments.runner import RunReport, RunTask, Scalar, run_tasks
 
@@ -65,12 +67,15 @@ def add_run_arguments(
     )
     parser.add_argument(
         "--seed",
-        type=int_range(0, 2**32 - 1),
+        type=world_seed,
         default=0,
         help="first world seed (worlds are S, S+1, ...)",
     )
     parser.add_argument(
-        "--jobs", type=int_range(1, MAX_JOBS), default=1, help="local worker processes (default 1)"
+        "--jobs",
+        type=job_count,
+        default=1,
+        help=f"local worker processes (default 1, at most {MAX_JOBS}: 4 per core)",
     )
     parser.add_argument(
         "--scheduler",
@@ -98,7 +103,7 @@ def add_cost_argument(parser: argparse.ArgumentParser) -> None:
     """``--cost``: the distance between waypoints of the ordering experiments."""
     parser.add_argument(
         "--cost",
-        choices=("hops", "euclidean", "manhattan"),
+        choices=COSTS,
         default="hops",
         help="distance between waypoints: grid steps on the true obstacle map (hops, the "
         "default: the paper's distance between nodes), straight line (eq. 1-2) or Manhattan",
@@ -120,23 +125,12 @@ def add_sweep_arguments(
 
 
 def check_run_arguments(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
-    """Reject bad options with one line and exit code 2, also those an experiment adds untyped.
+    """Reject a ``--method`` or ``--solver`` that is not one of the owners' names (exit code 2).
 
-    The shared options are checked by their ``type=`` already; this catches ``--gamma``,
-    ``--max-time``, ``--method`` and ``--solver`` as an experiment may declare them.
+    Numbers are checked by their ``type=`` while parsing; the names are checked here, against
+    :data:`mwnav.ordering.METHODS` and :data:`mwnav.mpc.SOLVERS`, once the arguments are known
+    good, so that a usage error does not wait for the solvers to load.
     """
-    checks = {
-        "gamma": float_range(1.0),
-        "max_time": float_range(0.0, 3600.0, open_lo=True),
-        "repeats": int_range(1, MAX_REPEATS),
-    }
-    for name, check in checks.items():
-        value = getattr(args, name, None)
-        if value is not None and not isinstance(value, list):
-            try:
-                check(str(value))
-            except argparse.ArgumentTypeError as err:
-                parser.error(f"argument --{name.replace('_', '-')}: {err}")
     from mwnav.mpc.config import SOLVERS
     from mwnav.ordering import METHODS
 
@@ -149,8 +143,8 @@ def check_run_arguments(args: argparse.Namespace, parser: argparse.ArgumentParse
 def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argparse.Namespace:
     """Parse ``argv`` (default ``sys.argv[1:]``), check it, and create the ``--out`` folder.
 
-    Errors are one line with exit code 2 (:func:`mwnav.cli.checks.one_line_errors`), before any
-    task runs.
+    Errors are one line with exit code 2 (the parser is a :func:`mwnav.cli.checks.
+    command_parser`), before any task runs.
 
     Examples
     --------
@@ -160,7 +154,6 @@ def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> a
     >>> list(world_seeds(args)), args.jobs
     ([5, 6, 7], 1)
     """
-    one_line_errors(parser)
     args = parser.parse_args(argv)
     check_run_arguments(args, parser)
     if getattr(args, "out", None) is not None:
@@ -175,13 +168,10 @@ def sweep_tasks(
 ) -> list[RunTask]:
     """The tasks of a sweep over N and gamma (Fig. 6, Fig. 7), from its options.
 
-    Rejects (exit code 2) a gamma below 1, fewer than one repeat and an N below 3, adds
-    gamma = 1 (the whole space, the reference) and returns ``make_tasks(waypoints, seeds, *,
-    gammas, repeats, cost)`` with the Ns and the gammas sorted.
+    The options were checked by their ``type=`` (gammas >= 1, repeats >= 1, every N >= 3);
+    this adds gamma = 1 (the whole space, the reference) and returns ``make_tasks(waypoints,
+    seeds, *, gammas, repeats, cost)`` with the Ns and the gammas sorted.
     """
-    one_line_errors(parser)
-    if min(args.gammas) < 1 or args.repeats < 1 or min(args.waypoints) < 3:
-        parser.error("--gammas must be >= 1, --repeats >= 1 and every --waypoints >= 3")
     return make_tasks(
         sorted(set(args.waypoints)),
         list(world_seeds(args)),

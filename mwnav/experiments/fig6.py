@@ -17,13 +17,13 @@ ranks) is not negligible against the orders themselves.
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Sequence
 from functools import partial
 from pathlib import Path
 
 import numpy as np
 
+from mwnav.cli.checks import Parser, command_parser
 from mwnav.experiments import paper
 from mwnav.experiments.command import (
     GAMMAS,
@@ -187,9 +187,9 @@ def plot(table: Sequence[dict], path: Path) -> Path:
     return path
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> Parser:
     """The options of ``mwnav fig6``."""
-    p = argparse.ArgumentParser(prog="mwnav fig6", description=__doc__.split("\n")[0])
+    p = command_parser("fig6", __doc__)
     add_sweep_arguments(
         p,
         gammas_help="gamma values; 1 is always added as the reference",

@@ -15,7 +15,6 @@ the tests check that its best order has probabilistic's cost.
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from collections.abc import Sequence
@@ -25,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from mwnav import ordering
+from mwnav.cli.checks import Parser, command_parser
 from mwnav.experiments.command import (
     add_run_arguments,
     add_sweep_arguments,
@@ -219,9 +219,9 @@ def plot(table: Sequence[dict], path: Path) -> Path:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> Parser:
     """The options of ``mwnav fig7``."""
-    p = argparse.ArgumentParser(prog="mwnav fig7", description=__doc__.split("\n")[0])
+    p = command_parser("fig7", __doc__)
     add_sweep_arguments(
         p,
         gammas_help="gamma values; 1 (the whole space) is always added",

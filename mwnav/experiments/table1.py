@@ -18,7 +18,6 @@ checks Section VI's claims on two runs side by side.
 
 from __future__ import annotations
 
-import argparse
 import itertools
 import time
 from collections.abc import Sequence
@@ -27,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mwnav.cli.checks import MAX_MISSION_TIME, Parser, command_parser, float_range
 from mwnav.experiments import paper
 from mwnav.experiments.command import add_run_arguments, parse_args, run_experiment, world_seeds
 from mwnav.experiments.profiles import PROFILES, mission_setup
@@ -266,9 +266,9 @@ def plot(table: Sequence[dict], path: Path) -> Path:
     return path
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> Parser:
     """The options of ``mwnav table1``."""
-    p = argparse.ArgumentParser(prog="mwnav table1", description=__doc__.split("\n")[0])
+    p = command_parser("table1", __doc__)
     p.add_argument(
         "--profile",
         choices=PROFILES,
@@ -280,7 +280,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="next-waypoint method (default: auto, mwnav's; greedy with --profile paper)",
     )
-    p.add_argument("--max-time", type=float, default=600.0, help="simulated seconds per mission")
+    p.add_argument(
+        "--max-time",
+        type=float_range(0.0, MAX_MISSION_TIME, open_lo=True),
+        default=600.0,
+        help=f"simulated seconds per mission, > 0 and <= {MAX_MISSION_TIME:g} (default 600)",
+    )
     p.add_argument("--solver", default="ipopt", help="MPC solver: ipopt (the paper's), fatrop, rti")
     return add_run_arguments(p, worlds=10, out="results/table1")
 
@@ -289,8 +294,6 @@ def main(argv: list[str] | None = None) -> int:
     """``mwnav table1``: run (or resume); write tasks.csv, table1.csv, table1.md, table1.png."""
     parser = build_parser()
     args = parse_args(parser, argv)
-    if not args.max_time > 0:
-        parser.error(f"--max-time must be positive, got {args.max_time}")
     tasks = make_tasks(
         list(world_seeds(args)),
         method=args.method,

@@ -34,7 +34,6 @@ enumerates 10! orders. best_cost itself can be timed on fewer worlds at large N
 
 from __future__ import annotations
 
-import argparse
 import tracemalloc
 from collections.abc import Sequence
 from functools import partial
@@ -42,8 +41,11 @@ from pathlib import Path
 
 import numpy as np
 
+from mwnav.cli.checks import Parser, command_parser, float_range, int_range
 from mwnav.experiments import paper
 from mwnav.experiments.command import (
+    MAX_REPEATS,
+    MAX_WORLDS,
     add_cost_argument,
     add_run_arguments,
     add_waypoints_argument,
@@ -325,16 +327,23 @@ def plot(table: Sequence[dict], path: Path) -> Path:
     return path
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> Parser:
     """The options of ``mwnav table2``."""
-    p = argparse.ArgumentParser(prog="mwnav table2", description=__doc__.split("\n")[0])
+    p = command_parser("table2", __doc__)
     add_waypoints_argument(p)
-    p.add_argument("--gamma", type=float, default=2.0, help="probabilistic gamma (default 2)")
+    p.add_argument(
+        "--gamma", type=float_range(1.0), default=2.0, help="probabilistic gamma, >= 1 (default 2)"
+    )
     add_cost_argument(p)
-    p.add_argument("--repeats", type=int, default=10, help="probabilistic runs per world (10)")
+    p.add_argument(
+        "--repeats",
+        type=int_range(1, MAX_REPEATS),
+        default=10,
+        help="probabilistic runs per world (10)",
+    )
     p.add_argument(
         "--bcp-worlds",
-        type=int,
+        type=int_range(1, MAX_WORLDS),
         default=None,
         help="run best_cost on only this many worlds when N >= 11 (default: all)",
     )
@@ -352,10 +361,6 @@ def main(argv: list[str] | None = None) -> int:
     """``mwnav table2``: run (or resume); write tasks.csv, table2.csv, table2.md, table2.png."""
     parser = build_parser()
     args = parse_args(parser, argv)
-    if args.gamma < 1:
-        parser.error(f"--gamma must be >= 1, got {args.gamma}")
-    if args.repeats < 1 or min(args.waypoints) < 3:
-        parser.error("--repeats must be >= 1 and every --waypoints >= 3 (start, goal, one more)")
     if args.sampler == "literal" and max(args.waypoints) - 2 > MAX_LITERAL:
         parser.error(
             f"--sampler literal holds a list of all (N - 2)! orders: --waypoints at most "
