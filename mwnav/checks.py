@@ -63,6 +63,9 @@ NAME_MAX = 255  # bytes in one file or folder name: ext4, xfs, btrfs, tmpfs and 
 PATH_MAX = 4096  # bytes in a whole path, on Linux
 
 
+_NP_BOOLS = ("bool", "bool_")
+
+
 class InvalidSetting(ValueError, TypeError):
     """A setting or argument that is not what its field allows; the message names the field."""
 
@@ -80,7 +83,8 @@ def shown(value: object) -> str:
 
 
 def _is_bool(value: object) -> bool:
-    return isinstance(value, bool) or type(value).__name__ == "bool_"  # numpy's bool too
+    kind = type(value)  # numpy's bool too (numpy.bool, numpy.bool_ before numpy 2)
+    return isinstance(value, bool) or (kind.__module__ == "numpy" and kind.__name__ in _NP_BOOLS)
 
 
 def is_real(value: object, *, finite: bool = True) -> bool:

@@ -71,7 +71,7 @@ class GradeLimits:
         checks.positive(self.timeout, "GradeLimits.timeout", unit="s")
         checks.positive(self.check_timeout, "GradeLimits.check_timeout", unit="s")
         # Python and numpy need about 256 MB
-        checks.integer(self.memory_mb, "GradeLimits.memory_mb (MB)", lo=256)
+        checks.integer(self.memory_mb, "GradeLimits.memory_mb", lo=256)
 
 
 def read_notebook(path: Path | str) -> dict:
