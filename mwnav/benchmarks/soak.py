@@ -20,7 +20,8 @@ columns that judge honesty against the simulator's truth (the navigator never re
 reached" (a target claimed reached while the robot was truly more than 0.35 m from its centre)
 and how the missions ended (done, aborted with a reason, out of time).
 
-Exit code: 0 when every mission is a clean success, 1 otherwise, 2 for bad options.
+Exit code: 0 when every mission is a clean success, 1 otherwise, 2 for bad options (answered
+before the simulator loads: the options live in :mod:`mwnav.benchmarks.soak_cli`).
 """
 
 from __future__ import annotations
@@ -28,31 +29,17 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Sequence
-from pathlib import Path
 
 from mwnav.benchmarks.judge import ending, false_reaches
+from mwnav.benchmarks.soak_cli import FIRST_SEED, build_parser
 from mwnav.benchmarks.soak_report import is_clean, markdown, replay_command, summarize
-from mwnav.cli.checks import (
-    MAX_JOBS,
-    Parser,
-    command_parser,
-    float_range,
-    int_range,
-    job_count,
-    output_dir,
-    scheduler_address,
-    world_seed,
-)
 from mwnav.experiments.command import record_run
 from mwnav.experiments.report import write_csv
 from mwnav.experiments.runner import RunTask, Scalar, run_tasks
-from mwnav.mpc.config import SOLVERS
-from mwnav.sim.faults import FAULT_PRESETS
 from mwnav.sim.noise import NOISE_PRESETS
 
 __all__ = [
     "FIRST_SEED",
-    "SOLVERS",
     "build_parser",
     "main",
     "run_mission",
@@ -60,9 +47,6 @@ __all__ = [
     "soak_tasks",
     "summarize",
 ]
-
-FIRST_SEED = 7_000_000
-"""First world seed of a soak: far from the seeds tests (small) and tuning (1000-1999) use."""
 
 
 # World shapes a task can ask for: the paper's, and a small one that keeps test runs short.
@@ -201,69 +185,6 @@ def run_mission(task: RunTask) -> dict[str, Scalar]:
     return row
 
 
-def build_parser() -> Parser:
-    """The argument parser of ``mwnav bench soak``."""
-    p = command_parser(
-        "bench soak",
-        __doc__,
-        epilog=f"World seeds start at {FIRST_SEED:_} by default, away from the seeds tests and "
-        "tuning use. Outputs: OUT/tasks.csv (one row per mission, resumable), OUT/soak.csv, "
-        "OUT/soak.md, OUT/runs.jsonl. Exit code 0 when every mission is a clean success, 1 "
-        "otherwise, 2 for bad options, 3 for an internal error, 130 when interrupted.",
-    )
-    p.add_argument(
-        "--worlds", type=int_range(1, 100_000), default=20,
-        help="worlds per noise level (default 20)",
-    )  # fmt: skip
-    p.add_argument(
-        "--noise",
-        nargs="+",
-        choices=NOISE_PRESETS,
-        default=list(NOISE_PRESETS),
-        help="noise presets (default: all)",
-    )
-    p.add_argument(
-        "--faults",
-        nargs="+",
-        choices=FAULT_PRESETS,
-        default=[],
-        metavar="NAME",
-        help=f"sensor faults on top of each noise level ({', '.join(FAULT_PRESETS)}); "
-        "adds the false-reached and ending columns",
-    )
-    p.add_argument("--solver", choices=SOLVERS, default="rti", help="MPC solver (default rti)")
-    p.add_argument(
-        "--jobs",
-        type=job_count,
-        default=1,
-        help=f"local worker processes (default 1, at most {MAX_JOBS}: 4 per core)",
-    )
-    p.add_argument(
-        "--scheduler",
-        type=scheduler_address,
-        help="run on a Dask cluster at this address (tcp://host:port)",
-    )
-    p.add_argument(
-        "--first-seed",
-        type=world_seed,
-        default=FIRST_SEED,
-        help=f"first world seed; worlds are S, S+1, ... (default {FIRST_SEED})",
-    )
-    p.add_argument(
-        "--timeout",
-        type=float_range(0, open_lo=True),
-        default=600.0,
-        help="wall-clock seconds per mission before it counts as a timeout (default 600)",
-    )
-    p.add_argument(
-        "--out",
-        type=output_dir,
-        default=Path("results/soak"),
-        help="output folder (default results/soak)",
-    )
-    return p
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run ``mwnav bench soak``; exit code 0 if every mission was a clean success, else 1."""
     p = build_parser()
@@ -273,7 +194,8 @@ def main(argv: list[str] | None = None) -> int:
 
     tic = time.perf_counter()
     seeds = range(args.first_seed, args.first_seed + args.worlds)
-    noises = list(dict.fromkeys(args.noise))  # repeated names would be duplicate tasks
+    # repeated names would be duplicate tasks
+    noises = list(dict.fromkeys(args.noise or NOISE_PRESETS))
     world = "small" if mwnav.under_test() else "paper"
     faults = list(dict.fromkeys(args.faults))
     tasks = soak_tasks(

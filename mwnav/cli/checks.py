@@ -33,10 +33,12 @@ argparse.ArgumentTypeError: 'out.txt' must end in .json
 from __future__ import annotations
 
 import argparse
+import functools
+import importlib
 import os
 import sys
 import tempfile
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -45,6 +47,7 @@ from mwnav import checks
 __all__ = [
     "EXIT_CODES",
     "FIGURE_SUFFIXES",
+    "OwnedNames",
     "Parser",
     "UsageError",
     "command_parser",
@@ -180,6 +183,43 @@ def float_range(
 world_seed = int_range(0, 2**32 - 1)
 #: ``--jobs``: local worker processes, at most :data:`MAX_JOBS`.
 job_count = int_range(1, MAX_JOBS)
+
+
+class OwnedNames(Sequence[str]):
+    """The names another module owns (``SOLVERS``, ``NOISE_PRESETS``...), imported when first used.
+
+    A parser's ``choices=``: the owner (CasADi, pymunk...) loads only when a value is checked
+    against the names or ``--help`` lists them, so usage errors about other flags answer at once.
+
+    Examples
+    --------
+    >>> solvers = OwnedNames("mwnav.mpc.config", "SOLVERS")
+    >>> "rti" in solvers, list(solvers)
+    (True, ['ipopt', 'fatrop', 'rti'])
+    """
+
+    def __init__(self, module: str, attribute: str) -> None:
+        self.module, self.attribute = module, attribute
+
+    @functools.cached_property
+    def names(self) -> tuple[str, ...]:
+        """The owner's names (a dict's keys, or a tuple's items), imported now."""
+        return tuple(getattr(importlib.import_module(self.module), self.attribute))
+
+    def __getitem__(self, index):  # type: ignore[override]
+        return self.names[index]
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def __contains__(self, value: object) -> bool:
+        return value in self.names
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.names)
+
+    def __repr__(self) -> str:
+        return f"OwnedNames({self.module}.{self.attribute})"
 
 
 def _argument_error(err: checks.InvalidSetting) -> argparse.ArgumentTypeError:

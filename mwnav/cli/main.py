@@ -40,6 +40,11 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+# Commands whose options live in a light module of their own: they are parsed (usage errors,
+# --help) before the command's module, and what it imports, loads.
+PARSERS: dict[str, str] = {"bench soak": "mwnav.benchmarks.soak_cli"}
+
+
 def _usage() -> str:
     lines = [
         "usage: mwnav [--debug] COMMAND [options]   (mwnav COMMAND --help for its options)",
@@ -59,6 +64,8 @@ def _split_debug(argv: list[str]) -> tuple[list[str], bool]:
 def _run(name: str, argv: list[str], debug: bool) -> int:
     prog = f"mwnav {name}"
     try:
+        if name in PARSERS:
+            importlib.import_module(PARSERS[name]).build_parser().parse_args(argv)
         module = importlib.import_module(COMMANDS[name][0])
         code = module.main(argv)
     except SystemExit as exit_:  # argparse: --help (0) or a usage error (2, already printed)
