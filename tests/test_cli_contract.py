@@ -171,6 +171,7 @@ def test_run_exit_code_is_the_missions_success(success, code, monkeypatch, capsy
     out = tmp_path / "new" / "folder" / "m.json"
     assert main(["run", "--quiet", "--size", "6", "--waypoints", "3", "--json", str(out)]) == code
     assert out.read_text() == "{}"  # --json creates its folder like --png does
+    assert [p.name for p in out.parent.iterdir()] == ["m.json"]  # written whole, then renamed
     assert seen["world"].size == 6 and len(seen["world"].waypoints) == 3
     assert seen["method"] == "auto" and seen["gamma"] == 2.0 and seen["max_time"] is None
     assert capsys.readouterr().err == ""
@@ -253,3 +254,98 @@ def test_run_offers_exactly_the_noise_presets():
     from mwnav.sim import NOISE_PRESETS
 
     assert NOISE_NAMES == NOISE_PRESETS
+
+
+# Every command and sub-command `mwnav --help` lists, with a bad number and (where it writes or
+# reads one) a bad path: "{file}" is an existing file, so "{file}/x" cannot be created.
+EVERY_COMMAND = {
+    "run": (["--seed", "-1"], ["--json", "{file}/x.json"]),
+    "bench ordering": (["--seed", "-1"], None),
+    "bench mpc": (["--ticks", "0"], None),
+    "bench mission": (["--seed", "-1"], None),
+    "bench soak": (["--jobs", "99999"], ["--out", "{file}"]),
+    "bench compare": (["{tmp}", "{tmp}", "--worlds", "0"], ["{tmp}/none", "{tmp}/none"]),
+    "bench irsim": (["--seed", "-1"], None),
+    "bench consistency": (["--first-seed", "-1"], None),
+    "bench narrow": (["--seeds", "0"], None),
+    "table1": (["--seed", "-1"], ["--out", "{file}"]),
+    "table2": (["--seed", "-1"], ["--out", "{file}/x"]),
+    "fig6": (["--seed", "-1"], ["--out", "{file}"]),
+    "fig7": (["--seed", "-1"], ["--out", "{file}"]),
+    "grade": (["{tmp}", "--timeout", "0"], ["{tmp}/missing.ipynb"]),
+}
+
+
+def test_every_command_listed_by_help_is_covered(capsys):
+    assert main(["--help"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    listed = [line[2:].split("  ")[0].strip() for line in lines if line.startswith("  ")]
+    assert listed == list(EVERY_COMMAND)
+
+
+@pytest.mark.parametrize("kind", ["number", "path"])
+@pytest.mark.parametrize("name", list(EVERY_COMMAND))
+def test_every_command_refuses_a_bad_number_and_a_bad_path(name, kind, tmp_path, capsys, no_work):
+    argv = EVERY_COMMAND[name][kind == "path"]
+    if argv is None:
+        pytest.skip(f"mwnav {name} takes no path")
+    code = main([*name.split(), *_prepare(tmp_path, argv)])
+    captured = capsys.readouterr()
+    assert code == 2, captured.err
+    assert len(captured.err.splitlines()) == 1 and "Traceback" not in captured.err, captured.err
+    assert captured.err.startswith(f"mwnav {name}"), captured.err
+
+
+def test_usage_errors_answer_before_the_heavy_imports():
+    # `mwnav bench soak --jobs x` must not wait for CasADi, pymunk or the runner to load.
+    code = (
+        "import sys; from mwnav.cli.main import main; code = main(['bench', 'soak', '--jobs', "
+        "'x']); heavy = [m for m in ('casadi', 'pymunk', 'networkx', 'scipy', "
+        "'mwnav.experiments.runner') if m in sys.modules]; print(code, heavy)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.stdout.split("\n")[0] == "2 []", done.stdout + done.stderr
+
+
+def _interrupt(argv: list[str], delay: float, cwd: Path) -> subprocess.CompletedProcess:
+    import os
+    import signal
+    import time
+
+    env = {k: v for k, v in os.environ.items() if k != "MWNAV_TEST_MODE"}  # paper-size runs
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mwnav.cli", *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=cwd,
+        env=env,
+    )
+    time.sleep(delay)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+@pytest.mark.parametrize("delay", [1.0, 2.5])
+def test_ctrl_c_during_run_exits_130_with_one_line_and_no_output(delay, tmp_path):
+    done = _interrupt(["run", "--quiet", "--json", "m.json", "--png", "m.png"], delay, tmp_path)
+    assert done.returncode == 130, done.stderr
+    assert done.stderr.splitlines() == ["mwnav run: interrupted"], done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # nothing, not half of something
+
+
+@pytest.mark.parametrize("delay", [1.0, 3.0])
+def test_ctrl_c_during_a_soak_exits_130_with_one_line_and_whole_records(delay, tmp_path):
+    import csv
+
+    argv = ["bench", "soak", "--worlds", "2", "--jobs", "1", "--noise", "harsh", "--out", "s"]
+    done = _interrupt(argv, delay, tmp_path)
+    assert done.returncode == 130, done.stderr
+    assert done.stderr.splitlines()[-1:] == ["mwnav bench soak: interrupted"], done.stderr
+    assert "Traceback" not in done.stderr, done.stderr
+    for path in tmp_path.rglob("*"):
+        assert "partial" not in path.name, path
+        if path.suffix == ".csv":
+            rows = list(csv.reader(path.open()))
+            assert all(len(row) == len(rows[0]) for row in rows), path

@@ -33,6 +33,7 @@ argparse.ArgumentTypeError: 'out.txt' must end in .json
 from __future__ import annotations
 
 import argparse
+import contextlib
 import functools
 import importlib
 import os
@@ -61,6 +62,7 @@ __all__ = [
     "prepare_outputs",
     "scheduler_address",
     "world_seed",
+    "written_whole",
     "shown",
 ]
 
@@ -292,6 +294,31 @@ def prepare_outputs(outputs: dict[str, Path | None], *, folders: Iterable[str] =
             raise UsageError(
                 f"{flag} {str(path)!r}: cannot write to {str(folder)!r}: {reason}"
             ) from None
+
+
+@contextlib.contextmanager
+def written_whole(path: Path) -> Iterator[Path]:
+    """A temporary name beside ``path`` to write to; renamed to ``path`` once the block is done.
+
+    Interrupted (Ctrl-C) or failed, the block leaves neither ``path`` nor a half-written file:
+    readers see the old file or the whole new one (a rename within a folder is atomic). The
+    temporary name keeps the suffix, which writers such as ``save_figure`` go by.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> out = Path(tempfile.mkdtemp()) / "m.json"
+    >>> with written_whole(out) as tmp:
+    ...     _ = tmp.write_text("{}")
+    >>> out.read_text(), sorted(p.name for p in out.parent.iterdir())
+    ('{}', ['m.json'])
+    """
+    tmp = path.with_name(f".{path.stem}.partial-{os.getpid()}{path.suffix}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 def fail(prog: str, message: str) -> int:

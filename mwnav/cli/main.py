@@ -14,8 +14,10 @@ CasADi or pymunk, and keeps the contract every command shares:
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import os
+import signal
 import sys
 import traceback
 
@@ -50,7 +52,8 @@ def _usage() -> str:
         "usage: mwnav [--debug] COMMAND [options]   (mwnav COMMAND --help for its options)",
         "",
     ]
-    lines += [f"  {name:<16} {text}" for name, (_, text) in COMMANDS.items()]
+    width = max(map(len, COMMANDS)) + 2
+    lines += [f"  {name:<{width}}{text}" for name, (_, text) in COMMANDS.items()]
     return "\n".join([*lines, "", EXIT_CODES])
 
 
@@ -59,6 +62,20 @@ def _split_debug(argv: list[str]) -> tuple[list[str], bool]:
     end = argv.index("--") if "--" in argv else len(argv)
     kept = [a for a in argv[:end] if a != "--debug"] + argv[end:]
     return kept, len(kept) != len(argv)
+
+
+def _interrupted(prog: str) -> int:
+    """One line and exit code 130 (128 + SIGINT); a second Ctrl-C no longer interrupts the exit."""
+    with contextlib.suppress(ValueError):  # ValueError: not the main thread
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    print(f"{prog}: interrupted", file=sys.stderr)
+    return 130
+
+
+def _pipe_closed() -> int:
+    # Point stdout at /dev/null so Python's own flush at exit does not complain again.
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return 141  # 128 + SIGPIPE, what a shell reports for a command cut off by a pipe
 
 
 def _run(name: str, argv: list[str], debug: bool) -> int:
@@ -74,12 +91,9 @@ def _run(name: str, argv: list[str], debug: bool) -> int:
     except (UsageError, InvalidSetting) as err:  # bad input found after parsing: one line, exit 2
         return fail(prog, str(err))
     except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted(prog)
     except BrokenPipeError:  # `mwnav run | head`: the reader left; nothing more to say
-        # Point stdout at /dev/null so Python's own flush at exit does not complain again.
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 141  # 128 + SIGPIPE, what a shell reports for a command cut off by a pipe
+        return _pipe_closed()
     except Exception as err:  # the contract: one line and exit 3, the traceback only on request
         if debug:
             traceback.print_exc()
@@ -91,8 +105,29 @@ def _run(name: str, argv: list[str], debug: bool) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``mwnav`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
-    argv, debug = _split_debug(list(sys.argv[1:] if argv is None else argv))
+    """Run ``mwnav`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code.
+
+    Ctrl-C at any moment: one line, ``mwnav: interrupted``, and exit code 130 (128 + SIGINT).
+    """
+    try:
+        code = _main(list(sys.argv[1:] if argv is None else argv))
+    except KeyboardInterrupt:  # outside a command: loading, usage, printing
+        code = _interrupted("mwnav")
+    except BrokenPipeError:  # `mwnav --help | head`
+        code = _pipe_closed()
+    if code == 130 and argv is None:  # the program itself, not a call from Python code
+        # CPython 3.11 marks an interrupt that landed inside eval() (numpy's f2py, imported by
+        # scipy, evaluates strings) as unhandled and kills itself with SIGINT at exit, whatever
+        # was caught: leave now, with the exit code the contract promises.
+        with contextlib.suppress(Exception):
+            sys.stdout.flush()
+            sys.stderr.flush()
+        os._exit(130)
+    return code
+
+
+def _main(argv: list[str]) -> int:
+    argv, debug = _split_debug(argv)
     for words in (2, 1):
         name = " ".join(argv[:words])
         if len(argv) >= words and name in COMMANDS:

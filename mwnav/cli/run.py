@@ -32,6 +32,7 @@ from mwnav.cli.checks import (
     prepare_outputs,
     shown,
     world_seed,
+    written_whole,
 )
 from mwnav.mpc.config import SOLVERS
 from mwnav.ordering import METHODS
@@ -235,18 +236,22 @@ def main(argv: list[str] | None = None) -> int:
         n = sum(e.kind.value == kind for e in result.events)
         if n:
             print(f"events: {n} x {kind}")
+    # Each output is written under a temporary name and renamed: Ctrl-C leaves none half written.
     if args.json:
-        args.json.write_text(result.to_json())
+        with written_whole(args.json) as tmp:
+            tmp.write_text(result.to_json())
         print(f"wrote {args.json}")
     if args.png:
         from mwnav.viz import plot_mission, save_figure
 
-        save_figure(plot_mission(result).figure, args.png)
+        with written_whole(args.png) as tmp:
+            save_figure(plot_mission(result).figure, tmp)
         print(f"wrote {args.png}")
     if args.html:
         from mwnav.viz import write_mission_html
 
-        write_mission_html(result, args.html)
+        with written_whole(args.html) as tmp:
+            write_mission_html(result, tmp)
         print(f"wrote {args.html}")
     sys.stdout.flush()
     return 0 if result.metrics.success else 1
