@@ -296,12 +296,16 @@ def test_every_command_refuses_a_bad_number_and_a_bad_path(name, kind, tmp_path,
     assert captured.err.startswith(f"mwnav {name}"), captured.err
 
 
-def test_usage_errors_answer_before_the_heavy_imports():
-    # `mwnav bench soak --jobs x` must not wait for CasADi, pymunk or the runner to load.
+@pytest.mark.parametrize(
+    "argv",
+    [["bench", "soak", "--jobs", "x"], ["run", "--seed", "-1"], ["run", "--json", "x.txt"]],
+)
+def test_usage_errors_answer_before_the_heavy_imports(argv):
+    # A bad number or path must not wait for CasADi, pymunk, networkx or the runner to load.
     code = (
-        "import sys; from mwnav.cli.main import main; code = main(['bench', 'soak', '--jobs', "
-        "'x']); heavy = [m for m in ('casadi', 'pymunk', 'networkx', 'scipy', "
-        "'mwnav.experiments.runner') if m in sys.modules]; print(code, heavy)"
+        f"import sys; from mwnav.cli.main import main; code = main({argv!r}); heavy = [m for m "
+        "in ('casadi', 'pymunk', 'networkx', 'scipy', 'mwnav.experiments.runner') if m in "
+        "sys.modules]; print(code, heavy)"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.stdout.split("\n")[0] == "2 []", done.stdout + done.stderr

@@ -26,7 +26,15 @@ import time
 
 import numpy as np
 
-from mwnav.cli.checks import Parser, command_parser, float_range, int_range, world_seed
+from mwnav.cli.checks import (
+    FAULT_NAMES,
+    NOISE_NAMES,
+    Parser,
+    command_parser,
+    float_range,
+    int_range,
+    world_seed,
+)
 
 __all__ = ["build_parser", "consistency", "main"]
 
@@ -116,16 +124,17 @@ def summarize(name: str, runs: list[dict[str, list]]) -> dict[str, object]:
 
 def build_parser() -> Parser:
     """The argument parser of ``mwnav bench consistency``."""
-    from mwnav.cli.run import FAULT_NAMES, NOISE_NAMES
-
     p = command_parser("bench consistency", __doc__)
     p.add_argument(
         "--worlds", type=int_range(1, 100_000), default=10, help="worlds per fault (default 10)"
     )
-    p.add_argument("--noise", choices=NOISE_NAMES, default="realistic", help="(default realistic)")
+    p.add_argument(
+        "--noise", choices=NOISE_NAMES, default="realistic", metavar="NAME",
+        help="%(choices)s (default realistic)",
+    )  # fmt: skip
     p.add_argument(
         "--faults", nargs="+", choices=FAULT_NAMES, default=["none"], metavar="NAME",
-        help=f"sensor faults, one row each ({', '.join(FAULT_NAMES)}; default none)",
+        help="sensor faults, one row each (%(choices)s; default none)",
     )  # fmt: skip
     p.add_argument(
         "--first-seed", type=world_seed, default=FIRST_SEED,

@@ -29,8 +29,8 @@ import platform
 
 import numpy as np
 
-from mwnav.cli.checks import Parser, command_parser, int_range, world_seed
-from mwnav.cli.run import NOISE_NAMES, parse_obstacles
+from mwnav.cli.checks import NOISE_NAMES, Parser, command_parser, int_range, world_seed
+from mwnav.cli.run import parse_obstacles
 from mwnav.experiments.command import cpu_model
 from mwnav.mpc.config import SOLVERS
 
@@ -109,7 +109,11 @@ def add_world_options(p: Parser) -> None:
         help="N or LO-HI obstacles (default 25-35 %% of the cells: 25-35 at size 10)",
     )
     p.add_argument(
-        "--noise", choices=NOISE_NAMES, default="none", help="sensor noise preset (default none)"
+        "--noise",
+        choices=NOISE_NAMES,
+        default="none",
+        metavar="NAME",
+        help="sensor noise preset: %(choices)s (default none)",
     )
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 
-from mwnav.cli.checks import Parser, command_parser, float_range, int_range
+from mwnav.cli.checks import NOISE_NAMES, Parser, command_parser, float_range, int_range
 
 __all__ = ["build_parser", "main", "serpentine"]
 
@@ -55,7 +55,6 @@ def drive(world, *, config, seed: int, max_time: float = 300.0) -> tuple[int, bo
 
 def build_parser() -> Parser:
     """The argument parser of ``mwnav bench narrow``."""
-    from mwnav.cli.run import NOISE_NAMES
 
     p = command_parser("bench narrow", __doc__)
     p.add_argument(
@@ -67,7 +66,10 @@ def build_parser() -> Parser:
         "--seeds", type=int_range(1, 10_000), default=3,
         help="sensor seeds per cell size (default 3)",
     )  # fmt: skip
-    p.add_argument("--noise", choices=NOISE_NAMES, default="realistic", help="(default realistic)")
+    p.add_argument(
+        "--noise", choices=NOISE_NAMES, default="realistic", metavar="NAME",
+        help="%(choices)s (default realistic)",
+    )  # fmt: skip
     return p
 
 

@@ -47,9 +47,14 @@ from mwnav import checks
 
 __all__ = [
     "EXIT_CODES",
+    "FAULT_NAMES",
     "FIGURE_SUFFIXES",
+    "METHOD_NAMES",
+    "NOISE_NAMES",
     "OwnedNames",
+    "OwnedValue",
     "Parser",
+    "SOLVER_NAMES",
     "UsageError",
     "command_parser",
     "fail",
@@ -125,8 +130,9 @@ def command_parser(name: str, doc: str | None, *, epilog: str = EXIT_CODES) -> P
 shown = checks.shown
 
 
-def int_range(lo: int | None = None, hi: int | None = None) -> Callable[[str], int]:
-    """An argparse ``type=``: an integer in ``[lo, hi]`` (either end optional).
+def int_range(lo: int | None = None, hi: int | OwnedValue | None = None) -> Callable[[str], int]:
+    """An argparse ``type=``: an integer in ``[lo, hi]`` (either end optional; ``hi`` may be an
+    :class:`OwnedValue`, read when a value is first checked).
 
     Examples
     --------
@@ -137,13 +143,14 @@ def int_range(lo: int | None = None, hi: int | None = None) -> Callable[[str], i
     ...
     argparse.ArgumentTypeError: must be an int >= 0, got '-5'
     """
-    allowed = checks.describe_int(lo, hi)
 
     def parse(text: str) -> int:
+        top = hi.value if isinstance(hi, OwnedValue) else hi
         # Long digit strings are refused by length: int() of 5000 digits raises its own error.
         try:
-            return checks.integer(int(text) if len(text) <= 30 else None, "", lo=lo, hi=hi)
+            return checks.integer(int(text) if len(text) <= 30 else None, "", lo=lo, hi=top)
         except (ValueError, checks.InvalidSetting):
+            allowed = checks.describe_int(lo, top)
             raise argparse.ArgumentTypeError(f"must be {allowed}, got {shown(text)}") from None
 
     parse.__name__ = "integer"
@@ -220,8 +227,40 @@ class OwnedNames(Sequence[str]):
     def __iter__(self) -> Iterator[str]:
         return iter(self.names)
 
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Sequence) and tuple(self) == tuple(other)
+
+    def __hash__(self) -> int:
+        return hash((self.module, self.attribute))
+
     def __repr__(self) -> str:
         return f"OwnedNames({self.module}.{self.attribute})"
+
+
+class OwnedValue:
+    """A constant another module owns (``mwnav.world.MAX_SIZE``...), imported when first read.
+
+    Examples
+    --------
+    >>> OwnedValue("mwnav.world.generate", "MAX_SIZE").value
+    200
+    """
+
+    def __init__(self, module: str, attribute: str) -> None:
+        self.module, self.attribute = module, attribute
+
+    @functools.cached_property
+    def value(self) -> Any:
+        """The owner's value, imported now."""
+        return getattr(importlib.import_module(self.module), self.attribute)
+
+
+# The names commands offer, from their owners; give such an option a ``metavar`` (argparse lists
+# the choices in the usage line otherwise, which imports the owner when the parser is built).
+NOISE_NAMES = OwnedNames("mwnav.sim.noise", "NOISE_PRESETS")
+FAULT_NAMES = OwnedNames("mwnav.sim.faults", "FAULT_PRESETS")
+SOLVER_NAMES = OwnedNames("mwnav.mpc.config", "SOLVERS")
+METHOD_NAMES = OwnedNames("mwnav.ordering.methods", "METHODS")
 
 
 def _argument_error(err: checks.InvalidSetting) -> argparse.ArgumentTypeError:

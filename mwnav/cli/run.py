@@ -18,11 +18,17 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from mwnav.cli.checks import (
     EXIT_CODES,
+    FAULT_NAMES,
     FIGURE_SUFFIXES,
     MAX_MISSION_TIME,
+    METHOD_NAMES,
+    NOISE_NAMES,
+    SOLVER_NAMES,
+    OwnedValue,
     UsageError,
     command_parser,
     float_range,
@@ -34,17 +40,12 @@ from mwnav.cli.checks import (
     world_seed,
     written_whole,
 )
-from mwnav.mpc.config import SOLVERS
-from mwnav.ordering import METHODS
-from mwnav.world import MAX_SIZE, GridWorld, InvalidWorld
 
-__all__ = ["main", "build_parser"]
+if TYPE_CHECKING:
+    from mwnav.world import GridWorld
 
-NOISE_NAMES = ("none", "realistic", "harsh")  # mwnav.sim.NOISE_PRESETS, without importing pymunk
-FAULT_NAMES = (  # mwnav.sim.FAULT_PRESETS, without importing pymunk (a test keeps them equal)
-    "none", "gps-outage", "gps-gone", "gps-bias", "imu-gone", "gps-imu-gone", "lidar-blind",
-    "odometry-slip", "odometry-gone",
-)  # fmt: skip
+__all__ = ["FAULT_NAMES", "NOISE_NAMES", "build_parser", "main", "parse_obstacles"]
+
 MAX_WAYPOINTS = 20  # the exact solver's table at 20: 0.18 s and 92 MB (README)
 # best_cost and probabilistic walk the n! orders: 0.9 s and 2 s at 11 waypoints, x12 per extra one.
 MAX_WAYPOINTS_ENUMERATED = 11
@@ -80,7 +81,9 @@ def build_parser() -> argparse.ArgumentParser:
     source.add_argument("--world", type=Path, help="a world JSON file (see GridWorld.to_json)")
     world = p.add_argument_group("random world (GridWorld.random; not with --world)")
     world.add_argument(
-        "--size", type=int_range(2, MAX_SIZE), help=f"cells per side, 2-{MAX_SIZE} (default 10)"
+        "--size",
+        type=int_range(2, OwnedValue("mwnav.world.generate", "MAX_SIZE")),
+        help="cells per side, 2 to mwnav.world.MAX_SIZE (default 10)",
     )
     world.add_argument(
         "--waypoints",
@@ -97,16 +100,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-adaptive-weights", action="store_true")
     p.add_argument(
         "--method",
-        choices=METHODS,
-        help="next-waypoint method (default auto; probabilistic with --paper)",
+        choices=METHOD_NAMES,
+        metavar="NAME",
+        help="next-waypoint method: %(choices)s (default auto; probabilistic with --paper)",
     )
     p.add_argument(
         "--gamma", type=float_range(1.0), help="probabilistic method's gamma, >= 1 (default 2)"
     )
     p.add_argument(
         "--solver",
-        choices=SOLVERS,
-        help="MPC solver (default rti, real-time iteration; with --paper ipopt, as the paper)",
+        choices=SOLVER_NAMES,
+        metavar="NAME",
+        help="MPC solver: %(choices)s (default rti, real-time iteration; with --paper ipopt, "
+        "as the paper)",
     )
     p.add_argument(
         "--max-time",
@@ -116,12 +122,17 @@ def build_parser() -> argparse.ArgumentParser:
         "path lengths, mwnav.mission.default_max_time)",
     )
     p.add_argument(
-        "--noise", choices=NOISE_NAMES, default="none", help="sensor noise preset (default none)"
+        "--noise",
+        choices=NOISE_NAMES,
+        default="none",
+        metavar="NAME",
+        help="sensor noise preset: %(choices)s (default none)",
     )
     p.add_argument(
         "--fault",
         choices=FAULT_NAMES,
         default="none",
+        metavar="NAME",
         help="a sensor fault on top of the noise (default none), e.g. gps-gone, lidar-blind",
     )
     p.add_argument(
@@ -142,6 +153,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _world(args: argparse.Namespace) -> GridWorld:
     """The world of ``args``; :class:`UsageError` for a bad file or impossible random world."""
+    from mwnav.world import GridWorld, InvalidWorld
+
     given = [f"--{k}" for k in ("size", "waypoints", "obstacles") if getattr(args, k) is not None]
     if args.world is not None:
         if given:
@@ -185,7 +198,7 @@ def _setup(args: argparse.Namespace) -> tuple[GridWorld, dict]:
     from mwnav.mpc import MPCConfig
     from mwnav.navigation.adaptive import Features
     from mwnav.robot import DiffDrive
-    from mwnav.world import check_fits
+    from mwnav.world import InvalidWorld, check_fits
 
     try:
         mpc = MPCConfig(solver=args.solver or ("ipopt" if args.paper else "rti"))
