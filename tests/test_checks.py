@@ -233,3 +233,32 @@ def test_no_settings_module_keeps_its_own_number_check():
         text = path.read_text()
         for pattern in ("def _number(v", "def _is_number(v", "def is_number(", "def _finite_n"):
             assert pattern not in text, f"{path.relative_to(root)}: {pattern} (use mwnav.checks)"
+
+
+def test_constants_have_one_owner():
+    import re
+
+    from mwnav.cli.checks import FAULT_NAMES, NOISE_NAMES, SOLVER_NAMES
+    from mwnav.experiments.costs import COSTS as EXPERIMENT_COSTS
+    from mwnav.mpc import SOLVERS
+    from mwnav.navigation.config import ORDERING_COSTS
+    from mwnav.ordering.problem import COSTS
+    from mwnav.sim import FAULT_PRESETS, NOISE_PRESETS
+
+    assert SOLVER_NAMES == SOLVERS and NOISE_NAMES == NOISE_PRESETS
+    assert FAULT_NAMES == FAULT_PRESETS
+    assert ORDERING_COSTS[: len(COSTS)] == COSTS == EXPERIMENT_COSTS[: len(COSTS)]
+    owners = {
+        r"^(SHOOTINGS, )?SOLVERS\s*=\s*\(": "mpc/config.py",
+        r"^NOISE_PRESETS\s*=": "sim/noise.py",
+        r"^FAULT_PRESETS\s*=": "sim/faults.py",
+        r"\(\s*\"none\",\s*\"realistic\",\s*\"harsh\"\s*\)": "sim/noise.py",
+        r"\"exact\" if .* <= AUTO_EXACT_MAX": "ordering/methods.py",
+        r"\(\s*\"euclidean\",\s*\"manhattan\"": "ordering/problem.py",
+    }
+    root = Path(__file__).resolve().parents[1] / "mwnav"
+    for path in root.rglob("*.py"):
+        text, name = path.read_text(), str(path.relative_to(root))
+        for pattern, owner in owners.items():
+            if name != owner and re.search(pattern, text, flags=re.MULTILINE):
+                raise AssertionError(f"{name} copies what {owner} owns ({pattern})")

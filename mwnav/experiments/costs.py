@@ -22,11 +22,12 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from mwnav.interfaces import Cell
+from mwnav.ordering.problem import COSTS as ORDERING_COSTS
 from mwnav.world import GridWorld
 
 __all__ = ["COSTS", "grid_steps", "cost_matrix", "ordering_cost"]
 
-COSTS = ("euclidean", "manhattan", "hops")
+COSTS = (*ORDERING_COSTS, "hops")  # the ordering's costs, and grid steps on the true map
 
 
 def grid_steps(world: GridWorld, source: Cell) -> np.ndarray:
@@ -71,9 +72,9 @@ def cost_matrix(nodes: Sequence[Cell], cost: str, world: GridWorld | None = None
     Examples
     --------
     >>> import mwnav
-    >>> from mwnav.experiments.costs import cost_matrix
+    >>> from mwnav.experiments.costs import COSTS, cost_matrix
     >>> wall = mwnav.GridWorld(3, (0, 0), (2, 0), [], [(1, 0), (1, 1)])
-    >>> [cost_matrix([(0, 0), (2, 0)], c, wall)[0, 1] for c in ("euclidean", "manhattan", "hops")]
+    >>> [cost_matrix([(0, 0), (2, 0)], c, wall)[0, 1] for c in COSTS]
     [np.float64(2.0), np.float64(2.0), np.float64(6.0)]
     """
     pts = np.array(nodes, dtype=float).reshape(-1, 2)
@@ -105,7 +106,7 @@ def ordering_cost(cost: str, world: GridWorld) -> str | Callable[[Cell, Cell], f
     >>> steps(world.start, world.goal) >= 18  # at least the Manhattan distance of a 10x10 grid
     True
     """
-    if cost in ("euclidean", "manhattan"):
+    if cost in ORDERING_COSTS:
         return cost
     if cost != "hops":
         raise ValueError(f"unknown cost {cost!r}: choose one of {COSTS}")

@@ -23,6 +23,7 @@ from mwnav.navigation.adaptive import WeightSchedule, YawHoldSchedule
 from mwnav.navigation.authors import ScanVoteRule, StoppedReach, SwitchTiedWeights
 from mwnav.navigation.contact import ContactConfig
 from mwnav.navigation.localization import LocalizationConfig
+from mwnav.ordering.problem import COSTS
 from mwnav.reference.paths import PathConfig
 
 if TYPE_CHECKING:
@@ -30,7 +31,8 @@ if TYPE_CHECKING:
 
 __all__ = ["ORDERING_COSTS", "NavigatorConfig"]
 
-ORDERING_COSTS = ("euclidean", "manhattan", "path", "hops")
+# The ordering's own costs, and two on the known map: its path length (m) and its grid steps.
+ORDERING_COSTS = (*COSTS, "path", "hops")
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from mwnav.interfaces import Cell
 from mwnav.mapping.known_map import KnownMap, MapUpdate
 from mwnav.mapping.reachability import Reachability, check_reachability
 from mwnav.navigation.config import NavigatorConfig
-from mwnav.ordering import OrderingPlanner
+from mwnav.ordering import COSTS, OrderingPlanner
 from mwnav.reference.paths import ReferencePath, build_reference_path
 from mwnav.reference.yaw import wrap_to_pi
 from mwnav.world.grid import Task
@@ -261,7 +261,7 @@ class TargetPlanner:
 
     def _cost(self):
         kind = self.config.ordering_cost
-        if kind in ("euclidean", "manhattan"):
+        if kind in COSTS:  # the ordering computes its own costs
             return kind
         metres = self.known_map.path_cost()
         scale = 1.0 if kind == "path" else 1.0 / self.known_map.cell_size

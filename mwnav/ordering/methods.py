@@ -21,7 +21,7 @@ from mwnav.ordering.heuristic import heuristic
 from mwnav.ordering.probabilistic import probabilistic
 from mwnav.ordering.problem import Cost, OrderResult, cells, check_cost, check_gamma
 
-__all__ = ["AUTO_EXACT_MAX", "METHODS", "order", "order_waypoints"]
+__all__ = ["AUTO_EXACT_MAX", "METHODS", "order", "order_waypoints", "resolve_method"]
 
 METHODS = ("greedy", "best_cost", "probabilistic", "exact", "heuristic", "auto")
 AUTO_EXACT_MAX = 17  # auto: exact up to this many waypoints (see the module docstring)
@@ -33,6 +33,20 @@ def check_method(method: object) -> str:
         known = ", ".join(repr(m) for m in METHODS)
         raise ValueError(f"unknown method {method!r}: choose one of {known}")
     return method
+
+
+def resolve_method(method: str, n: int) -> str:
+    """The method that runs for ``n`` waypoints: ``"auto"`` is exact up to :data:`AUTO_EXACT_MAX`
+    waypoints, else the heuristic; any other method is itself.
+
+    Examples
+    --------
+    >>> resolve_method("auto", 17), resolve_method("auto", 18), resolve_method("greedy", 40)
+    ('exact', 'heuristic', 'greedy')
+    """
+    if method != "auto":
+        return method
+    return "exact" if n <= AUTO_EXACT_MAX else "heuristic"
 
 
 def order(
@@ -56,8 +70,7 @@ def order(
     check_gamma(gamma)
     check_cost(cost)
     waypoints = cells(waypoints)
-    if method == "auto":
-        method = "exact" if len(waypoints) <= AUTO_EXACT_MAX else "heuristic"
+    method = resolve_method(method, len(waypoints))
     if method == "greedy":
         return greedy(start, waypoints, goal, cost=cost)
     if method == "best_cost":

@@ -35,7 +35,7 @@ from mwnav.ordering.exact import check_size
 from mwnav.ordering.greedy import greedy_sequence
 from mwnav.ordering.heuristic import EXACT_BELOW, search
 from mwnav.ordering.local_search import polish_head
-from mwnav.ordering.methods import AUTO_EXACT_MAX, check_method, order_waypoints
+from mwnav.ordering.methods import check_method, order_waypoints, resolve_method
 from mwnav.ordering.problem import (
     TIE_TOL,
     Cost,
@@ -99,7 +99,7 @@ class OrderingPlanner:
         self._tour_goal: Cell | None = None
 
     def _uses_table(self, n: int) -> bool:
-        return self.method == "exact" or (self.method == "auto" and n <= AUTO_EXACT_MAX)
+        return resolve_method(self.method, n) == "exact"
 
     def next_order(
         self, start: Cell, remaining: Iterable[Cell], goal: Cell, cost: Cost = "euclidean"
@@ -127,9 +127,8 @@ class OrderingPlanner:
         start, goal = as_cell(start, name="start"), as_cell(goal, name="goal")
         remaining, cost = cells(remaining, "remaining"), check_cost(cost)
         n = len(remaining)
-        if (self.method == "heuristic" and n >= EXACT_BELOW) or (
-            self.method == "auto" and n > AUTO_EXACT_MAX
-        ):  # below EXACT_BELOW the heuristic is the exact solver: nothing to reuse
+        # below EXACT_BELOW the heuristic is the exact solver: nothing to reuse
+        if resolve_method(self.method, n) == "heuristic" and n >= EXACT_BELOW:
             return self._heuristic(start, remaining, goal, cost)
         if n == 0 or not self._uses_table(n):
             return order_waypoints(
