@@ -16,8 +16,9 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 
+from mwnav.checks import is_integer
 from mwnav.interfaces import Cell
-from mwnav.world.json_io import is_int, short
+from mwnav.world.json_io import short
 
 __all__ = ["MAX_SIZE", "check_seed", "draw_layout", "reachable_cells"]
 
@@ -36,7 +37,7 @@ def check_seed(seed: object) -> None:
     """
     if seed is None or isinstance(seed, np.random.Generator):
         return
-    if not (is_int(seed) and seed >= 0):
+    if not (is_integer(seed) and seed >= 0):
         raise ValueError(f"seed must be an int >= 0, a numpy Generator or None, got {short(seed)}")
 
 
@@ -58,17 +59,17 @@ def draw_layout(
 ) -> tuple[Cell, Cell, list[Cell], frozenset[Cell]]:
     """Start, goal, waypoints and obstacles of a random world (see :meth:`GridWorld.random`)."""
     check_seed(seed)
-    if not (is_int(size) and 2 <= size <= MAX_SIZE):
+    if not (is_integer(size) and 2 <= size <= MAX_SIZE):
         raise ValueError(f"size must be an int from 2 to {MAX_SIZE}, got {short(size)}")
     if n_obstacles is None:  # the paper's density, 25-35 obstacles per 100 cells
         n_obstacles = (round(0.25 * size * size), round(0.35 * size * size))
-    if not (is_int(n_waypoints) and n_waypoints >= 0):
+    if not (is_integer(n_waypoints) and n_waypoints >= 0):
         raise ValueError(f"n_waypoints must be an int >= 0, got {short(n_waypoints)}")
     try:
-        lo, hi = (n_obstacles, n_obstacles) if is_int(n_obstacles) else tuple(n_obstacles)
+        lo, hi = (n_obstacles, n_obstacles) if is_integer(n_obstacles) else tuple(n_obstacles)
     except (TypeError, ValueError):
         lo = hi = None
-    if not (is_int(lo) and is_int(hi) and 0 <= lo <= hi):
+    if not (is_integer(lo) and is_integer(hi) and 0 <= lo <= hi):
         raise ValueError(
             f"n_obstacles must be an int or a range (lo, hi), 0 <= lo <= hi, "
             f"got {short(n_obstacles)}"

@@ -19,12 +19,12 @@ from typing import Any
 
 import numpy as np
 
+from mwnav.checks import is_integer
 from mwnav.interfaces import Cell
 from mwnav.world.generate import MAX_SIZE, check_seed, draw_layout, reachable_cells
 from mwnav.world.json_io import (
     InvalidWorld,
     Unparsed,
-    is_int,
     load_object,
     read_cell,
     read_cells,
@@ -103,7 +103,7 @@ class _Grid:
 def _check_layout(obj: Any) -> None:
     """Validate and normalise the fields common to GridWorld and Task (in place, frozen-safe)."""
     lo, hi = CELL_SIZE_RANGE
-    if not (is_int(obj.size) and 2 <= obj.size <= MAX_SIZE):
+    if not (is_integer(obj.size) and 2 <= obj.size <= MAX_SIZE):
         raise InvalidWorld(f"size must be an int from 2 to {MAX_SIZE}, got {short(obj.size)}")
     size = int(obj.size)
     cs = obj.cell_size

@@ -38,6 +38,8 @@ from typing import Any
 
 import numpy as np
 
+from mwnav.checks import is_integer
+
 __all__ = [
     "MAX_JSON_CHARS",
     "MAX_LITERAL_CHARS",
@@ -216,11 +218,6 @@ def load_object(text: str) -> dict[str, Any]:
 
 
 # --- field values: cells and lists of them, read only as far as needed -------------------------
-def is_int(value: Any) -> bool:
-    # bool is a subclass of int, but True is no grid index: reject it explicitly.
-    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
-
-
 def _not_a_list(value: Any) -> bool:
     return isinstance(value, str | bytes | dict | Unparsed) or not isinstance(value, Iterable)
 
@@ -239,7 +236,7 @@ def _take(values: Iterable[Any], limit: int, name: str) -> list[Any]:
 def read_cell(value: Any, name: str) -> tuple[int, int]:
     """Normalise ``value`` to an ``(i, j)`` tuple of Python ints or raise InvalidWorld naming it."""
     items = None if _not_a_list(value) else _take(value, 3, name)  # 3 read: a cell has 2
-    if items is None or len(items) != 2 or not all(is_int(v) for v in items):
+    if items is None or len(items) != 2 or not all(is_integer(v) for v in items):
         raise InvalidWorld(f"{name} {short(value)} is not a cell: give a pair of ints [i, j]")
     return (int(items[0]), int(items[1]))
 
