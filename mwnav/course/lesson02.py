@@ -234,7 +234,7 @@ def _compare_probabilistic(fn, what, start, waypoints, goal, gamma, seed) -> str
     try:
         got = fn(start, list(waypoints), goal, gamma, seed)
     except ValueError as err:
-        if "k must be in" in str(err):
+        if str(err).startswith("k must be "):  # sample_ranks refused k
             return (
                 f"{what}: sample_ranks refused your sample size ({err}): with {n} waypoints "
                 f"and gamma = {gamma:g} examine ceil({n}!/gamma) = {k} orders; gamma divides."
