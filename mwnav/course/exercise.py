@@ -42,6 +42,8 @@ import traceback
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
+from mwnav import checks
+
 __all__ = [
     "CheckResult",
     "Exercise",
@@ -116,8 +118,7 @@ class Exercise:
     def __post_init__(self) -> None:
         if not _ID.match(self.id):
             raise ValueError(f"exercise id {self.id!r}: use two digits, a dot, a snake_case name")
-        if not (isinstance(self.points, int | float) and self.points > 0):
-            raise ValueError(f"exercise {self.id}: points must be a positive number")
+        checks.positive(self.points, f"Exercise {self.id}: points")
         if self.id in _REGISTRY:
             raise ValueError(f"exercise {self.id} is declared twice")
         _REGISTRY[self.id] = self
