@@ -14,7 +14,7 @@ from mwnav.navigation.navigator import NavigatorConfig
     "kwargs, match",
     [
         ({"tracking": "points"}, "NavigatorConfig.tracking must be .*'points'"),
-        ({"point_radius": -0.1}, "NavigatorConfig.point_radius must be a finite real number >= 0 m, got -0.1"),
+        ({"point_radius": -0.1}, "point_radius must be a finite real number >= 0 m, got -0.1"),
     ],
 )
 def test_tracking_settings_are_checked(kwargs, match):
