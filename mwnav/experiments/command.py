@@ -41,7 +41,6 @@ __all__ = [
     "add_waypoints_argument",
     "add_cost_argument",
     "add_sweep_arguments",
-    "check_run_arguments",
     "cpu_model",
     "parse_args",
     "sweep_tasks",
@@ -124,22 +123,6 @@ def add_sweep_arguments(
     add_cost_argument(parser)
 
 
-def check_run_arguments(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
-    """Reject a ``--method`` or ``--solver`` that is not one of the owners' names (exit code 2).
-
-    Numbers are checked by their ``type=`` while parsing; the names are checked here, against
-    :data:`mwnav.ordering.METHODS` and :data:`mwnav.mpc.SOLVERS`, once the arguments are known
-    good, so that a usage error does not wait for the solvers to load.
-    """
-    from mwnav.mpc.config import SOLVERS
-    from mwnav.ordering import METHODS
-
-    for name, allowed in (("method", METHODS), ("solver", SOLVERS)):
-        value = getattr(args, name, None)
-        if value is not None and value not in allowed:
-            parser.error(f"argument --{name}: must be one of {', '.join(allowed)}, got {value!r}")
-
-
 def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argparse.Namespace:
     """Parse ``argv`` (default ``sys.argv[1:]``), check it, and create the ``--out`` folder.
 
@@ -155,7 +138,6 @@ def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> a
     ([5, 6, 7], 1)
     """
     args = parser.parse_args(argv)
-    check_run_arguments(args, parser)
     if getattr(args, "out", None) is not None:
         prepare_outputs({"--out": Path(args.out)}, folders=["--out"])
     return args

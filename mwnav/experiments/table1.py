@@ -26,7 +26,14 @@ from pathlib import Path
 
 import numpy as np
 
-from mwnav.cli.checks import MAX_MISSION_TIME, Parser, command_parser, float_range
+from mwnav.cli.checks import (
+    MAX_MISSION_TIME,
+    METHOD_NAMES,
+    SOLVER_NAMES,
+    Parser,
+    command_parser,
+    float_range,
+)
 from mwnav.experiments import paper
 from mwnav.experiments.command import add_run_arguments, parse_args, run_experiment, world_seeds
 from mwnav.experiments.profiles import PROFILES, mission_setup
@@ -277,8 +284,11 @@ def build_parser() -> Parser:
     )
     p.add_argument(
         "--method",
+        choices=METHOD_NAMES,
         default=None,
-        help="next-waypoint method (default: auto, mwnav's; greedy with --profile paper)",
+        metavar="NAME",
+        help="next-waypoint method: %(choices)s (default: auto, mwnav's; greedy with --profile "
+        "paper)",
     )
     p.add_argument(
         "--max-time",
@@ -286,7 +296,13 @@ def build_parser() -> Parser:
         default=600.0,
         help=f"simulated seconds per mission, > 0 and <= {MAX_MISSION_TIME:g} (default 600)",
     )
-    p.add_argument("--solver", default="ipopt", help="MPC solver: ipopt (the paper's), fatrop, rti")
+    p.add_argument(
+        "--solver",
+        choices=SOLVER_NAMES,
+        default="ipopt",
+        metavar="NAME",
+        help="MPC solver: %(choices)s (default ipopt, the paper's)",
+    )
     return add_run_arguments(p, worlds=10, out="results/table1")
 
 
