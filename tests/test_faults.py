@@ -90,7 +90,7 @@ def test_gps_bias_and_outages():
 
 def test_fault_presets_break_only_their_sensor():
     base = noise_preset("realistic")
-    assert FAULT_NAMES == FAULT_PRESETS  # the CLI's copy, kept without importing pymunk
+    assert FAULT_NAMES == FAULT_PRESETS  # the CLI offers the owner's names, loaded when used
     assert fault_preset("none", base=base) == base
     assert fault_preset("gps-gone", base=base).gps.dropout == 1.0
     assert fault_preset("gps-gone", base=base).imu == base.imu
