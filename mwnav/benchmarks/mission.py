@@ -29,8 +29,8 @@ import platform
 
 import numpy as np
 
-from mwnav.cli.checks import Parser, int_range
-from mwnav.cli.run import NOISE_NAMES, parse_obstacles
+from mwnav.cli.checks import NOISE_NAMES, Parser, command_parser, int_range, world_seed
+from mwnav.cli.run import parse_obstacles
 from mwnav.experiments.command import cpu_model
 from mwnav.mpc.config import SOLVERS
 
@@ -109,21 +109,23 @@ def add_world_options(p: Parser) -> None:
         help="N or LO-HI obstacles (default 25-35 %% of the cells: 25-35 at size 10)",
     )
     p.add_argument(
-        "--noise", choices=NOISE_NAMES, default="none", help="sensor noise preset (default none)"
+        "--noise",
+        choices=NOISE_NAMES,
+        default="none",
+        metavar="NAME",
+        help="sensor noise preset: %(choices)s (default none)",
     )
 
 
 def _parser() -> Parser:
-    p = Parser(prog="mwnav bench mission", description=__doc__.split("\n")[0])
+    p = command_parser("bench mission", __doc__)
     p.add_argument(
         "--worlds",
         type=int_range(1, 10_000),
         default=5,
         help="random worlds per solver (default 5)",
     )
-    p.add_argument(
-        "--seed", type=int_range(0, 2**32 - 1), default=0, help="first world seed (default 0)"
-    )
+    p.add_argument("--seed", type=world_seed, default=0, help="first world seed (default 0)")
     p.add_argument(
         "--solvers", nargs="+", choices=SOLVERS, default=["ipopt", "rti"], help="MPC solvers"
     )

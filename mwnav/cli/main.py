@@ -14,15 +14,15 @@ CasADi or pymunk, and keeps the contract every command shares:
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import importlib
 import os
+import signal
 import sys
 import traceback
-from collections.abc import Iterator
 
-from mwnav.cli.checks import EXIT_CODES, Parser, UsageError, fail
+from mwnav.checks import InvalidSetting
+from mwnav.cli.checks import EXIT_CODES, UsageError, fail
 
 COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("mwnav.cli.run", "one mission in an unknown world: metrics, --png, --html, --json"),
@@ -42,12 +42,18 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+# Commands whose options live in a light module of their own: they are parsed (usage errors,
+# --help) before the command's module, and what it imports, loads.
+PARSERS: dict[str, str] = {"bench soak": "mwnav.benchmarks.soak_cli"}
+
+
 def _usage() -> str:
     lines = [
         "usage: mwnav [--debug] COMMAND [options]   (mwnav COMMAND --help for its options)",
         "",
     ]
-    lines += [f"  {name:<16} {text}" for name, (_, text) in COMMANDS.items()]
+    width = max(map(len, COMMANDS)) + 2
+    lines += [f"  {name:<{width}}{text}" for name, (_, text) in COMMANDS.items()]
     return "\n".join([*lines, "", EXIT_CODES])
 
 
@@ -58,39 +64,36 @@ def _split_debug(argv: list[str]) -> tuple[list[str], bool]:
     return kept, len(kept) != len(argv)
 
 
-@contextlib.contextmanager
-def _one_line_argparse_errors() -> Iterator[None]:
-    """Every ArgumentParser's errors one line while a command runs, restored afterwards.
+def _interrupted(prog: str) -> int:
+    """One line and exit code 130 (128 + SIGINT); a second Ctrl-C no longer interrupts the exit."""
+    with contextlib.suppress(ValueError):  # ValueError: not the main thread
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    print(f"{prog}: interrupted", file=sys.stderr)
+    return 130
 
-    Commands should build :class:`mwnav.cli.checks.Parser`; this keeps the contract for one that
-    builds a plain ``argparse.ArgumentParser`` (or a helper library's) all the same.
-    """
-    saved = argparse.ArgumentParser.error
-    argparse.ArgumentParser.error = Parser.error  # type: ignore[method-assign]
-    try:
-        yield
-    finally:
-        argparse.ArgumentParser.error = saved  # type: ignore[method-assign]
+
+def _pipe_closed() -> int:
+    # Point stdout at /dev/null so Python's own flush at exit does not complain again.
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return 141  # 128 + SIGPIPE, what a shell reports for a command cut off by a pipe
 
 
 def _run(name: str, argv: list[str], debug: bool) -> int:
     prog = f"mwnav {name}"
     try:
+        if name in PARSERS:
+            importlib.import_module(PARSERS[name]).build_parser().parse_args(argv)
         module = importlib.import_module(COMMANDS[name][0])
-        with _one_line_argparse_errors():
-            code = module.main(argv)
+        code = module.main(argv)
     except SystemExit as exit_:  # argparse: --help (0) or a usage error (2, already printed)
         code = exit_.code
         return code if isinstance(code, int) else (0 if code is None else fail(prog, code))
-    except UsageError as err:  # bad input found after parsing: one line, exit 2
+    except (UsageError, InvalidSetting) as err:  # bad input found after parsing: one line, exit 2
         return fail(prog, str(err))
     except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted(prog)
     except BrokenPipeError:  # `mwnav run | head`: the reader left; nothing more to say
-        # Point stdout at /dev/null so Python's own flush at exit does not complain again.
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 141  # 128 + SIGPIPE, what a shell reports for a command cut off by a pipe
+        return _pipe_closed()
     except Exception as err:  # the contract: one line and exit 3, the traceback only on request
         if debug:
             traceback.print_exc()
@@ -102,8 +105,29 @@ def _run(name: str, argv: list[str], debug: bool) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``mwnav`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
-    argv, debug = _split_debug(list(sys.argv[1:] if argv is None else argv))
+    """Run ``mwnav`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code.
+
+    Ctrl-C at any moment: one line, ``mwnav: interrupted``, and exit code 130 (128 + SIGINT).
+    """
+    try:
+        code = _main(list(sys.argv[1:] if argv is None else argv))
+    except KeyboardInterrupt:  # outside a command: loading, usage, printing
+        code = _interrupted("mwnav")
+    except BrokenPipeError:  # `mwnav --help | head`
+        code = _pipe_closed()
+    if code == 130 and argv is None:  # the program itself, not a call from Python code
+        # CPython 3.11 marks an interrupt that landed inside eval() (numpy's f2py, imported by
+        # scipy, evaluates strings) as unhandled and kills itself with SIGINT at exit, whatever
+        # was caught: leave now, with the exit code the contract promises.
+        with contextlib.suppress(Exception):
+            sys.stdout.flush()
+            sys.stderr.flush()
+        os._exit(130)
+    return code
+
+
+def _main(argv: list[str]) -> int:
+    argv, debug = _split_debug(argv)
     for words in (2, 1):
         name = " ".join(argv[:words])
         if len(argv) >= words and name in COMMANDS:

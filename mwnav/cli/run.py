@@ -18,34 +18,38 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from mwnav.cli.checks import (
     EXIT_CODES,
+    FAULT_NAMES,
     FIGURE_SUFFIXES,
-    Parser,
+    MAX_MISSION_TIME,
+    METHOD_NAMES,
+    NOISE_NAMES,
+    SOLVER_NAMES,
+    OwnedValue,
     UsageError,
+    command_parser,
     float_range,
     int_range,
     namespace_outputs,
     output_file,
     prepare_outputs,
     shown,
+    world_seed,
+    written_whole,
 )
-from mwnav.mpc.config import SOLVERS
-from mwnav.ordering import METHODS
-from mwnav.world import MAX_SIZE, GridWorld, InvalidWorld
 
-__all__ = ["main", "build_parser"]
+if TYPE_CHECKING:
+    from mwnav.world import GridWorld
 
-NOISE_NAMES = ("none", "realistic", "harsh")  # mwnav.sim.NOISE_PRESETS, without importing pymunk
-FAULT_NAMES = (  # mwnav.sim.FAULT_PRESETS, without importing pymunk (a test keeps them equal)
-    "none", "gps-outage", "gps-gone", "gps-bias", "imu-gone", "gps-imu-gone", "lidar-blind",
-    "odometry-slip", "odometry-gone",
-)  # fmt: skip
+__all__ = ["FAULT_NAMES", "NOISE_NAMES", "build_parser", "main", "parse_obstacles"]
+
 MAX_WAYPOINTS = 20  # the exact solver's table at 20: 0.18 s and 92 MB (README)
 # best_cost and probabilistic walk the n! orders: 0.9 s and 2 s at 11 waypoints, x12 per extra one.
 MAX_WAYPOINTS_ENUMERATED = 11
-MAX_TIME = 3600.0  # simulated seconds: ~24 000 ticks of records; a paper mission takes ~60 s
+MAX_TIME = MAX_MISSION_TIME
 OUTPUTS = ("--png", "--json", "--html")
 
 
@@ -67,19 +71,19 @@ def parse_obstacles(text: str) -> int | tuple[int, int]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mwnav run``."""
-    p = Parser(
-        prog="mwnav run",
-        description="Drive the robot through an unknown grid world and report the paper's metrics.",
+    p = command_parser(
+        "run",
+        "Drive the robot through an unknown grid world and report the paper's metrics.",
         epilog=EXIT_CODES + ". Output folders are created; paths are checked before the mission.",
     )
     source = p.add_mutually_exclusive_group()
-    source.add_argument(
-        "--seed", type=int_range(0, 2**32 - 1), default=0, help="random paper world (default 0)"
-    )
+    source.add_argument("--seed", type=world_seed, default=0, help="random paper world (default 0)")
     source.add_argument("--world", type=Path, help="a world JSON file (see GridWorld.to_json)")
     world = p.add_argument_group("random world (GridWorld.random; not with --world)")
     world.add_argument(
-        "--size", type=int_range(2, MAX_SIZE), help=f"cells per side, 2-{MAX_SIZE} (default 10)"
+        "--size",
+        type=int_range(2, OwnedValue("mwnav.world.generate", "MAX_SIZE")),
+        help="cells per side, 2 to mwnav.world.MAX_SIZE (default 10)",
     )
     world.add_argument(
         "--waypoints",
@@ -96,16 +100,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-adaptive-weights", action="store_true")
     p.add_argument(
         "--method",
-        choices=METHODS,
-        help="next-waypoint method (default auto; probabilistic with --paper)",
+        choices=METHOD_NAMES,
+        metavar="NAME",
+        help="next-waypoint method: %(choices)s (default auto; probabilistic with --paper)",
     )
     p.add_argument(
         "--gamma", type=float_range(1.0), help="probabilistic method's gamma, >= 1 (default 2)"
     )
     p.add_argument(
         "--solver",
-        choices=SOLVERS,
-        help="MPC solver (default rti, real-time iteration; with --paper ipopt, as the paper)",
+        choices=SOLVER_NAMES,
+        metavar="NAME",
+        help="MPC solver: %(choices)s (default rti, real-time iteration; with --paper ipopt, "
+        "as the paper)",
     )
     p.add_argument(
         "--max-time",
@@ -115,12 +122,17 @@ def build_parser() -> argparse.ArgumentParser:
         "path lengths, mwnav.mission.default_max_time)",
     )
     p.add_argument(
-        "--noise", choices=NOISE_NAMES, default="none", help="sensor noise preset (default none)"
+        "--noise",
+        choices=NOISE_NAMES,
+        default="none",
+        metavar="NAME",
+        help="sensor noise preset: %(choices)s (default none)",
     )
     p.add_argument(
         "--fault",
         choices=FAULT_NAMES,
         default="none",
+        metavar="NAME",
         help="a sensor fault on top of the noise (default none), e.g. gps-gone, lidar-blind",
     )
     p.add_argument(
@@ -141,6 +153,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _world(args: argparse.Namespace) -> GridWorld:
     """The world of ``args``; :class:`UsageError` for a bad file or impossible random world."""
+    from mwnav.world import GridWorld, InvalidWorld
+
     given = [f"--{k}" for k in ("size", "waypoints", "obstacles") if getattr(args, k) is not None]
     if args.world is not None:
         if given:
@@ -184,7 +198,7 @@ def _setup(args: argparse.Namespace) -> tuple[GridWorld, dict]:
     from mwnav.mpc import MPCConfig
     from mwnav.navigation.adaptive import Features
     from mwnav.robot import DiffDrive
-    from mwnav.world import check_fits
+    from mwnav.world import InvalidWorld, check_fits
 
     try:
         mpc = MPCConfig(solver=args.solver or ("ipopt" if args.paper else "rti"))
@@ -235,18 +249,22 @@ def main(argv: list[str] | None = None) -> int:
         n = sum(e.kind.value == kind for e in result.events)
         if n:
             print(f"events: {n} x {kind}")
+    # Each output is written under a temporary name and renamed: Ctrl-C leaves none half written.
     if args.json:
-        args.json.write_text(result.to_json())
+        with written_whole(args.json) as tmp:
+            tmp.write_text(result.to_json())
         print(f"wrote {args.json}")
     if args.png:
         from mwnav.viz import plot_mission, save_figure
 
-        save_figure(plot_mission(result).figure, args.png)
+        with written_whole(args.png) as tmp:
+            save_figure(plot_mission(result).figure, tmp)
         print(f"wrote {args.png}")
     if args.html:
         from mwnav.viz import write_mission_html
 
-        write_mission_html(result, args.html)
+        with written_whole(args.html) as tmp:
+            write_mission_html(result, tmp)
         print(f"wrote {args.html}")
     sys.stdout.flush()
     return 0 if result.metrics.success else 1

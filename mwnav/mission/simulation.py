@@ -25,6 +25,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from mwnav import checks
 from mwnav.contracts import (
     Controller,
     Estimator,
@@ -82,10 +83,9 @@ class MissionConfig:
     mpc: MPCConfig | None = None
 
     def __post_init__(self) -> None:
-        if self.control_period is not None and not self.control_period > 0:
-            raise ValueError(
-                f"MissionConfig.control_period must be positive or None, got {self.control_period}"
-            )
+        checks.positive(
+            self.control_period, "MissionConfig.control_period", unit="s", optional=True
+        )
         if self.mpc is not None and not isinstance(self.mpc, MPCConfig):
             raise TypeError(
                 f"MissionConfig.mpc must be an MPCConfig or None, got {type(self.mpc).__name__}"

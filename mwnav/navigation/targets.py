@@ -23,7 +23,7 @@ from mwnav.interfaces import Cell
 from mwnav.mapping.known_map import KnownMap, MapUpdate
 from mwnav.mapping.reachability import Reachability, check_reachability
 from mwnav.navigation.config import NavigatorConfig
-from mwnav.ordering import OrderingPlanner
+from mwnav.ordering import COSTS, OrderingPlanner
 from mwnav.ordering.methods import cost_function
 from mwnav.reference.paths import ReferencePath, build_reference_path
 from mwnav.reference.yaw import wrap_to_pi
@@ -295,7 +295,7 @@ class TargetPlanner:
     def _cost(self):
         """The ordering cost: a name the ordering methods compute themselves, or a function."""
         kind = self.config.ordering_cost
-        if kind in ("euclidean", "manhattan"):
+        if kind in COSTS:  # the ordering computes its own costs
             return kind
         metres = self.known_map.path_cost()
         scale = 1.0 if kind == "path" else 1.0 / self.known_map.cell_size

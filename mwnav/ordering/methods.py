@@ -22,7 +22,14 @@ from mwnav.ordering.heuristic import heuristic
 from mwnav.ordering.probabilistic import probabilistic
 from mwnav.ordering.problem import Cost, OrderResult, cells, check_cost, check_gamma
 
-__all__ = ["AUTO_EXACT_MAX", "METHODS", "cost_function", "order", "order_waypoints"]
+__all__ = [
+    "AUTO_EXACT_MAX",
+    "METHODS",
+    "cost_function",
+    "order",
+    "order_waypoints",
+    "resolve_method",
+]
 
 METHODS = ("greedy", "best_cost", "probabilistic", "exact", "heuristic", "auto")
 AUTO_EXACT_MAX = 17  # auto: exact up to this many waypoints (see the module docstring)
@@ -61,6 +68,20 @@ def cost_function(cost: Cost) -> Callable[[Cell, Cell], float]:
     return _euclidean if cost == "euclidean" else _manhattan
 
 
+def resolve_method(method: str, n: int) -> str:
+    """The method that runs for ``n`` waypoints: ``"auto"`` is exact up to :data:`AUTO_EXACT_MAX`
+    waypoints, else the heuristic; any other method is itself.
+
+    Examples
+    --------
+    >>> resolve_method("auto", 17), resolve_method("auto", 18), resolve_method("greedy", 40)
+    ('exact', 'heuristic', 'greedy')
+    """
+    if method != "auto":
+        return method
+    return "exact" if n <= AUTO_EXACT_MAX else "heuristic"
+
+
 def order(
     start: Cell,
     waypoints: Iterable[Cell],
@@ -82,8 +103,7 @@ def order(
     check_gamma(gamma)
     check_cost(cost)
     waypoints = cells(waypoints)
-    if method == "auto":
-        method = "exact" if len(waypoints) <= AUTO_EXACT_MAX else "heuristic"
+    method = resolve_method(method, len(waypoints))
     if method == "greedy":
         return greedy(start, waypoints, goal, cost=cost)
     if method == "best_cost":
