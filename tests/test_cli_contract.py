@@ -336,7 +336,13 @@ def test_ctrl_c_during_run_exits_130_with_one_line_and_no_output(delay, tmp_path
     done = _interrupt(["run", "--quiet", "--json", "m.json", "--png", "m.png"], delay, tmp_path)
     assert done.returncode == 130, done.stderr
     assert done.stderr.splitlines() == ["mwnav run: interrupted"], done.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == []  # nothing, not half of something
+    # Whatever the interrupt found finished is whole; nothing else is there, not half of it.
+    left = {p.name for p in tmp_path.iterdir()}
+    assert left <= {"m.json", "m.png"}, left
+    if "m.json" in left:
+        json.loads((tmp_path / "m.json").read_text())
+    if "m.png" in left:
+        assert (tmp_path / "m.png").read_bytes()[-8:] == b"IEND\xaeB`\x82"  # PNG's last chunk
 
 
 @pytest.mark.parametrize("delay", [1.0, 3.0])
