@@ -3,8 +3,10 @@
 The pipeline reads bottom-up: the typed boundary (``interfaces``, ``events``, ``robot``) under
 everything; the world, the reference paths, the estimator, the ordering, the MPC and the known map
 on top of it; the navigator over those; the mission joins the navigator to the simulator; the
-plots, experiments, benchmarks, course and command line sit on top. Each package may import only
-the packages listed for it, so the robot's side can never reach the simulator's ground truth.
+plots, experiments, benchmarks and course sit on top, and the command line over all of them (it
+dispatches to each). Each package may import only the packages listed for it, so the robot's side
+can never reach the simulator's ground truth. A module named in a string (``importlib`` by name,
+as the dispatcher does) counts as imported: a lazy import is still a dependency.
 """
 
 from __future__ import annotations
@@ -22,7 +24,16 @@ from mwnav.interfaces import Observation, Tick
 from mwnav.navigation.navigator import Navigator
 
 PACKAGE = Path(mwnav.__file__).parent
-CORE = {"mwnav", "interfaces", "events", "robot", "test_mode", "checks", "contracts"}
+CORE = {
+    "mwnav", "interfaces", "events", "robot", "test_mode", "checks", "arguments", "contracts",
+}  # fmt: skip
+# The core's only references upward, all by name and read on first use: the argument checks list
+# the owners' names (noise presets, faults, solvers, world limits) without loading them to parse.
+LAZY_OWNERS = {
+    "mwnav.arguments": {
+        "mwnav.sim.noise", "mwnav.sim.faults", "mwnav.mpc.config", "mwnav.ordering.methods",
+    },
+}  # fmt: skip
 ROBOT_SIDE = {"world", "reference", "estimation", "ordering", "mpc", "mapping", "navigation"}
 # package -> the packages (beside itself and CORE) it may import at run time
 ALLOWED = {
@@ -36,10 +47,10 @@ ALLOWED = {
     "navigation": {"world", "reference", "estimation", "ordering", "mpc", "mapping"},
     "mission": ROBOT_SIDE | {"sim"},
     "viz": ROBOT_SIDE | {"sim", "mission"},
-    "cli": ROBOT_SIDE | {"sim", "mission", "viz"},
-    "experiments": ROBOT_SIDE | {"sim", "mission", "viz", "cli"},
-    "benchmarks": ROBOT_SIDE | {"sim", "mission", "viz", "cli", "experiments"},
-    "course": ROBOT_SIDE | {"sim", "mission", "viz", "cli"},
+    "experiments": ROBOT_SIDE | {"sim", "mission", "viz"},
+    "benchmarks": ROBOT_SIDE | {"sim", "mission", "viz", "experiments"},
+    "course": ROBOT_SIDE | {"sim", "mission", "viz"},
+    "cli": ROBOT_SIDE | {"sim", "mission", "viz", "experiments", "benchmarks", "course"},
 }
 
 
@@ -79,9 +90,24 @@ def _imports(path: Path) -> set[str]:
     return {name for name in found if name == "mwnav" or name.startswith("mwnav.")}
 
 
+def _named(path: Path) -> set[str]:
+    """The mwnav modules ``path`` names in a string of its own (``"mwnav.sim.noise"``)."""
+    strings = {
+        node.value
+        for node in ast.walk(ast.parse(path.read_text()))
+        if isinstance(node, ast.Constant) and isinstance(node.value, str)
+    }
+    return {s for s in strings if s.startswith("mwnav.") and s in FILES}
+
+
 FILES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
 MODULES = {name: _imports(path) for name, path in FILES.items()}
 PACKAGES = {_module_name(p) for p in PACKAGE.rglob("__init__.py")}
+# What each module depends on: its imports and the modules it names to import later.
+DEPENDS = {
+    name: (MODULES[name] | _named(path)) - LAZY_OWNERS.get(name, set())
+    for name, path in FILES.items()
+}
 
 
 def test_every_package_has_a_row_in_the_layering_table():
@@ -94,7 +120,7 @@ def test_every_package_has_a_row_in_the_layering_table():
 @pytest.mark.parametrize("name", sorted(n for n in MODULES if _package(n) in ALLOWED))
 def test_each_package_imports_only_the_layers_below_it(name):
     own = _package(name)
-    bad = {m for m in MODULES[name] if _package(m) not in CORE | {own} | ALLOWED[own]} - {"mwnav"}
+    bad = {m for m in DEPENDS[name] if _package(m) not in CORE | {own} | ALLOWED[own]} - {"mwnav"}
     assert not bad, f"{name} imports {sorted(bad)}; {own} may import {sorted(ALLOWED[own])}"
 
 
@@ -102,7 +128,7 @@ def test_the_core_imports_no_package():
     for name in (n for n in MODULES if _package(n) in CORE and n.count(".") <= 1):
         if name == "mwnav":
             continue  # the root only names where the public names live, loaded on first use
-        bad = {m for m in MODULES[name] if _package(m) not in CORE}
+        bad = {m for m in DEPENDS[name] if _package(m) not in CORE}
         assert not bad, f"{name} imports {sorted(bad)}"
 
 

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from mwnav.arguments import UsageError
 from mwnav.benchmarks import compare
-from mwnav.cli.checks import UsageError
 
 ROOT = Path(__file__).resolve().parents[1]
 

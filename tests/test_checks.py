@@ -238,7 +238,7 @@ def test_no_settings_module_keeps_its_own_number_check():
 def test_constants_have_one_owner():
     import re
 
-    from mwnav.cli.checks import FAULT_NAMES, NOISE_NAMES, SOLVER_NAMES
+    from mwnav.arguments import FAULT_NAMES, NOISE_NAMES, SOLVER_NAMES
     from mwnav.experiments.costs import COSTS as EXPERIMENT_COSTS
     from mwnav.mpc import SOLVERS
     from mwnav.navigation.config import ORDERING_COSTS

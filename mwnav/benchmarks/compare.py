@@ -26,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mwnav.arguments import Parser, UsageError, command_parser, int_range, world_seed
 from mwnav.benchmarks.mission import add_world_options, machine
-from mwnav.cli.checks import Parser, UsageError, command_parser, int_range, world_seed
 
 __all__ = ["WORKER", "main"]
 

@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from mwnav.cli.checks import (
+from mwnav.arguments import (
     FAULT_NAMES,
     NOISE_NAMES,
     Parser,

@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mwnav.arguments import Parser, UsageError, command_parser, int_range, world_seed
 from mwnav.benchmarks.mission import machine
-from mwnav.cli.checks import Parser, UsageError, command_parser, int_range, world_seed
 from mwnav.sim.lidar import cell_boxes, wall_boxes
 
 __all__ = ["irsim_world", "main"]

@@ -29,8 +29,14 @@ import platform
 
 import numpy as np
 
-from mwnav.cli.checks import NOISE_NAMES, Parser, command_parser, int_range, world_seed
-from mwnav.cli.run import parse_obstacles
+from mwnav.arguments import (
+    NOISE_NAMES,
+    Parser,
+    command_parser,
+    int_range,
+    parse_obstacles,
+    world_seed,
+)
 from mwnav.experiments.command import cpu_model
 from mwnav.mpc.config import SOLVERS
 

@@ -18,7 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from mwnav.cli.checks import command_parser, int_range
+from mwnav.arguments import command_parser, int_range
 from mwnav.mpc import MPC, MPCConfig
 from mwnav.robot import step
 

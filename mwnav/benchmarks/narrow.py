@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 
-from mwnav.cli.checks import NOISE_NAMES, Parser, command_parser, float_range, int_range
+from mwnav.arguments import NOISE_NAMES, Parser, command_parser, float_range, int_range
 
 __all__ = ["build_parser", "main", "serpentine"]
 

@@ -36,7 +36,7 @@ from functools import partial
 import numpy as np
 
 from mwnav import ordering
-from mwnav.cli.checks import Parser, command_parser, int_range, world_seed
+from mwnav.arguments import Parser, command_parser, int_range, world_seed
 from mwnav.ordering.heuristic import fast_tsp_matrix, open_path
 from mwnav.ordering.problem import path_cost, problem
 from mwnav.world import GridWorld

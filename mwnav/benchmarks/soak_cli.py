@@ -1,6 +1,6 @@
 """The options of ``mwnav bench soak``, apart from the soak so that bad ones answer at once.
 
-This module imports only :mod:`mwnav.cli.checks`: ``mwnav bench soak --jobs x`` is refused
+This module imports only :mod:`mwnav.arguments`: ``mwnav bench soak --jobs x`` is refused
 (exit code 2, one line) before the simulator, CasADi or the experiment runner load. The names
 (noise presets, faults, solvers) come from their owners when a value is checked against them.
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mwnav.cli.checks import (
+from mwnav.arguments import (
     MAX_JOBS,
     OwnedNames,
     Parser,

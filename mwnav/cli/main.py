@@ -6,7 +6,7 @@ CasADi or pymunk, and keeps the contract every command shares:
 
 - exit 0: the command (or mission) succeeded; 1: it finished without success;
 - exit 2: bad input or usage, one line on stderr naming the flag or field, the value and what is
-  allowed (:mod:`mwnav.cli.checks`: argparse ``type=`` checks, :class:`~mwnav.cli.checks.
+  allowed (:mod:`mwnav.arguments`: argparse ``type=`` checks, :class:`~mwnav.arguments.
   UsageError` for what only a combination of flags makes bad);
 - exit 3: an unexpected internal error, one line; ``--debug`` (``mwnav --debug run ...`` or after
   the sub-command) prints the traceback as well.
@@ -21,8 +21,8 @@ import signal
 import sys
 import traceback
 
+from mwnav.arguments import EXIT_CODES, UsageError, fail
 from mwnav.checks import InvalidSetting
-from mwnav.cli.checks import EXIT_CODES, UsageError, fail
 
 COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("mwnav.cli.run", "one mission in an unknown world: metrics, --png, --html, --json"),

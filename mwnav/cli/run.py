@@ -1,7 +1,7 @@
 """``mwnav run``: one mission in an unknown world, its metrics as a table, and its pictures.
 
 Every flag is checked before the mission starts (exit code 2, one line naming the flag): numbers
-by their ``type=`` (:mod:`mwnav.cli.checks`), the world and flag combinations right after parsing,
+by their ``type=`` (:mod:`mwnav.arguments`), the world and flag combinations right after parsing,
 and the output paths (folders created, written to once) before the simulator is built.
 
 Examples
@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from mwnav.cli.checks import (
+from mwnav.arguments import (
     EXIT_CODES,
     FAULT_NAMES,
     FIGURE_SUFFIXES,
@@ -35,8 +35,8 @@ from mwnav.cli.checks import (
     int_range,
     namespace_outputs,
     output_file,
+    parse_obstacles,
     prepare_outputs,
-    shown,
     world_seed,
     written_whole,
 )
@@ -44,29 +44,13 @@ from mwnav.cli.checks import (
 if TYPE_CHECKING:
     from mwnav.world import GridWorld
 
-__all__ = ["FAULT_NAMES", "NOISE_NAMES", "build_parser", "main", "parse_obstacles"]
+__all__ = ["FAULT_NAMES", "NOISE_NAMES", "build_parser", "main"]
 
 MAX_WAYPOINTS = 20  # the exact solver's table at 20: 0.18 s and 92 MB (README)
 # best_cost and probabilistic walk the n! orders: 0.9 s and 2 s at 11 waypoints, x12 per extra one.
 MAX_WAYPOINTS_ENUMERATED = 11
 MAX_TIME = MAX_MISSION_TIME
 OUTPUTS = ("--png", "--json", "--html")
-
-
-def parse_obstacles(text: str) -> int | tuple[int, int]:
-    """``--obstacles``: ``N`` or an inclusive range ``LO-HI``, non-negative integers."""
-    parts = text.split("-") if "-" in text.strip("-") else [text]
-    try:
-        values = [int(p) for p in parts if len(p) <= 9]
-    except ValueError:
-        values = []
-    if len(values) != len(parts) or len(values) > 2 or min(values, default=-1) < 0:
-        raise argparse.ArgumentTypeError(
-            f"must be an integer N or a range LO-HI of integers >= 0, got {shown(text)}"
-        )
-    if len(values) == 2 and values[0] > values[1]:
-        raise argparse.ArgumentTypeError(f"range LO-HI needs LO <= HI, got {text!r}")
-    return values[0] if len(values) == 1 else (values[0], values[1])
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -32,7 +32,7 @@ import time
 from pathlib import Path
 
 from mwnav import checks
-from mwnav.cli.checks import UsageError
+from mwnav.arguments import UsageError
 from mwnav.course.report import ExerciseGrade, Report, format_table, write_csv
 
 __all__ = [
@@ -295,8 +295,8 @@ def grade_folder(folder: Path, *, limits: GradeLimits | None = None) -> list[Rep
 
 def main(argv: list[str] | None = None) -> int:
     """``mwnav grade``; returns the exit code."""
-    from mwnav.cli.checks import command_parser, float_range, int_range, output_file
-    from mwnav.cli.checks import prepare_outputs as prepare
+    from mwnav.arguments import command_parser, float_range, int_range, output_file
+    from mwnav.arguments import prepare_outputs as prepare
 
     parser = command_parser(
         "grade",

@@ -232,7 +232,7 @@ def write_student(source_dir: Path | str, out_dir: Path | str) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m mwnav.course.student [SOURCE_DIR] [OUT_DIR]``: exit 0, or 2 with one line."""
-    from mwnav.cli.checks import command_parser
+    from mwnav.arguments import command_parser
 
     parser = command_parser(
         "course.student", "Write the student notebooks: solution blocks replaced by stubs."

@@ -21,7 +21,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
-from mwnav.cli.checks import (
+from mwnav.arguments import (
     MAX_JOBS,
     UsageError,
     float_range,
@@ -128,7 +128,7 @@ def add_sweep_arguments(
 def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argparse.Namespace:
     """Parse ``argv`` (default ``sys.argv[1:]``), check it, and create the ``--out`` folder.
 
-    Errors are one line with exit code 2 (the parser is a :func:`mwnav.cli.checks.
+    Errors are one line with exit code 2 (the parser is a :func:`mwnav.arguments.
     command_parser`), before any task runs.
 
     Examples
@@ -256,7 +256,7 @@ def cpu_model() -> str:
 
 
 def runs_log(out: str | os.PathLike[str]) -> Path:
-    """``out/runs.jsonl``; :class:`~mwnav.cli.checks.UsageError` if a directory is in its place.
+    """``out/runs.jsonl``; :class:`~mwnav.arguments.UsageError` if a directory is in its place.
 
     Called before a run starts as well, so that this is found before any work.
     """

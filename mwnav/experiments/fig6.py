@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mwnav.cli.checks import Parser, command_parser
+from mwnav.arguments import Parser, command_parser
 from mwnav.experiments import paper
 from mwnav.experiments.command import (
     GAMMAS,

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from mwnav import ordering
-from mwnav.cli.checks import Parser, command_parser
+from mwnav.arguments import Parser, command_parser
 from mwnav.experiments.command import (
     add_run_arguments,
     add_sweep_arguments,

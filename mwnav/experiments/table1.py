@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mwnav.cli.checks import (
+from mwnav.arguments import (
     MAX_MISSION_TIME,
     METHOD_NAMES,
     SOLVER_NAMES,

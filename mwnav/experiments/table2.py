@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mwnav.cli.checks import Parser, command_parser, float_range, int_range
+from mwnav.arguments import Parser, command_parser, float_range, int_range
 from mwnav.experiments import paper
 from mwnav.experiments.command import (
     MAX_REPEATS,

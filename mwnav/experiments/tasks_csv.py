@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from mwnav.cli.checks import UsageError
+from mwnav.arguments import UsageError
 
 __all__ = ["ResultsMismatch", "StoreError", "parse_scalar", "read_export", "refuse_directory"]
 

@@ -64,6 +64,7 @@ __all__ = [
     "namespace_outputs",
     "output_dir",
     "output_file",
+    "parse_obstacles",
     "prepare_outputs",
     "scheduler_address",
     "world_seed",
@@ -388,3 +389,19 @@ def scheduler_address(text: str) -> str:
     if not (host and port.isdigit() and 0 < int(port) < 65536 and text.count("://") <= 1):
         raise argparse.ArgumentTypeError(f"must be an address tcp://host:port, got {shown(text)}")
     return text
+
+
+def parse_obstacles(text: str) -> int | tuple[int, int]:
+    """``--obstacles``: ``N`` or an inclusive range ``LO-HI``, non-negative integers."""
+    parts = text.split("-") if "-" in text.strip("-") else [text]
+    try:
+        values = [int(p) for p in parts if len(p) <= 9]
+    except ValueError:
+        values = []
+    if len(values) != len(parts) or len(values) > 2 or min(values, default=-1) < 0:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer N or a range LO-HI of integers >= 0, got {shown(text)}"
+        )
+    if len(values) == 2 and values[0] > values[1]:
+        raise argparse.ArgumentTypeError(f"range LO-HI needs LO <= HI, got {text!r}")
+    return values[0] if len(values) == 1 else (values[0], values[1])
