@@ -200,12 +200,26 @@ def check_contract(obj: object, protocol: type[_P], name: str) -> _P:
     name : str
         The argument's name, for the message.
     """
-    if isinstance(obj, protocol):
-        return obj  # type: ignore[return-value]
     members = _members(protocol)
-    lacks = [m for m in members if not hasattr(obj, m.split("(")[0])]
     has = ", ".join(m.replace("__call__", "called as ") for m in members)
     what = f"a{'n' if protocol.__name__[0] in 'AEIOU' else ''} {protocol.__name__}"
+    if isinstance(obj, type) and protocol is not OrderingStrategy:
+        # A class has its methods too (unbound): it would pass the member test, then fail.
+        raise TypeError(
+            f"{name} is the class {obj.__name__}, not an instance of it: pass "
+            f"{name}={obj.__name__}(...) ({what} has {has})"
+        )
+    if isinstance(obj, protocol):
+        return obj  # type: ignore[return-value]
+
+    def lacking(member: str) -> bool:
+        # A method set to None (or to anything not callable) is as good as absent.
+        attr = member.split("(")[0]
+        if not hasattr(obj, attr):
+            return True
+        return "(" in member and not callable(getattr(obj, attr))
+
+    lacks = [m for m in members if lacking(m)]
     missing = ", ".join(m.split("(")[0].replace("__call__", "a call") for m in lacks)
     raise TypeError(
         f"{name} {type(obj).__name__} is not {what}: it lacks {missing} ({what} has {has})"

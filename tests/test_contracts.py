@@ -215,6 +215,47 @@ def test_a_strategy_that_returns_no_known_cell_is_a_clear_error():
         simulate(_world(), method=lost, max_time=5.0)
 
 
+@pytest.mark.parametrize(
+    "answer",
+    [
+        lambda s, w, g, c: list(w),  # no goal
+        lambda s, w, g, c: [w[0], *w, g],  # a waypoint twice
+        lambda s, w, g, c: [*w[1:], g],  # a waypoint left out
+        lambda s, w, g, c: [*w, (9, 9), g],  # a cell that is no waypoint
+        lambda s, w, g, c: [g, *w],  # the goal first
+        lambda s, w, g, c: None,
+        lambda s, w, g, c: [(0.5, 1), g],
+    ],
+    ids=["no-goal", "twice", "missing", "foreign", "goal-first", "none", "half-cell"],
+)
+def test_a_strategy_must_return_every_waypoint_once_then_the_goal(answer):
+    with pytest.raises(ValueError, match=r"in visiting order, each once, then the goal"):
+        simulate(_world(), method=answer, max_time=5.0)
+
+
+def test_a_controller_class_or_members_set_to_none_are_named():
+    class Unset:
+        horizon, dt, solve, reset = 10, 0.15, None, None
+
+    with pytest.raises(
+        TypeError, match=r"controller Unset is not a Controller: it lacks reset, solve \("
+    ):
+        simulate(_world(), controller=Unset(), max_time=1.0)
+
+    class Whole:
+        horizon, dt = 10, 0.15
+
+        def reset(self): ...
+
+        def solve(self, x0, x_ref, u_ref, weights=None): ...
+
+    with pytest.raises(
+        TypeError,
+        match=r"controller is the class Whole, not an instance of it: pass controller=Whole\(...\)",
+    ):
+        simulate(_world(), controller=Whole, max_time=1.0)
+
+
 # --- Estimator ----------------------------------------------------------------------------------
 class GpsCompass:
     """A duck-typed estimator: the GPS and IMU as read, held through dropouts; told commands."""

@@ -278,19 +278,7 @@ class TargetPlanner:
         if self.ordering is not None:
             return self.ordering.next_order(robot_cell, waypoints, goal, cost)[0]
         order = self.method(robot_cell, list(waypoints), goal, cost_function(cost))
-        try:
-            first = next(iter(order))
-            first = tuple(first) if isinstance(first, list | tuple | np.ndarray) else first
-        except (TypeError, StopIteration):
-            first = None
-        known = [c for c in (*waypoints, goal) if c == first]
-        if not known:
-            name = getattr(self.method, "__name__", type(self.method).__name__)
-            raise ValueError(
-                f"the strategy {name} must return the waypoints {list(waypoints)} in visiting "
-                f"order, then the goal {goal}; it returned {order!r}"
-            )
-        return known[0]  # the task's own cell: plain ints, whatever the strategy returned
+        return _checked_order(self.method, order, waypoints, goal)[0]
 
     def _cost(self):
         """The ordering cost: a name the ordering methods compute themselves, or a function."""
@@ -324,3 +312,28 @@ class TargetPlanner:
         )
         self.paths.append(self.path.points)
         self._log(EventKind.REPLANNED, target, f"{reason}: {len(cells)} cells to target")
+
+
+def _as_cell_or_none(value: object) -> Cell | None:
+    try:
+        i, j = (int(v) for v in value)  # type: ignore[attr-defined]
+    except (TypeError, ValueError):
+        return None
+    return (i, j) if (i, j) == tuple(value) else None  # type: ignore[arg-type]
+
+
+def _checked_order(strategy, order: object, waypoints: list[Cell], goal: Cell) -> list[Cell]:
+    """A user strategy's ``order`` as the task's cells, if it is what the contract says: every
+    waypoint left exactly once, in visiting order, then the goal; else a one-line ValueError."""
+    try:
+        cells = [_as_cell_or_none(c) for c in order]  # type: ignore[attr-defined]
+    except TypeError:
+        cells = [None]
+    if None in cells or cells[-1:] != [goal] or sorted(cells[:-1]) != sorted(waypoints):
+        name = getattr(strategy, "__name__", type(strategy).__name__)
+        shown = repr(order) if len(repr(order)) <= 200 else repr(order)[:200] + "..."
+        raise ValueError(
+            f"the strategy {name} must return the waypoints {list(waypoints)} in visiting order, "
+            f"each once, then the goal {goal}; it returned {shown}"
+        )
+    return cells  # the task's own cells: plain ints, whatever the strategy returned
