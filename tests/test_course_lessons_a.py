@@ -18,7 +18,7 @@ LESSONS = ("01", "02", "03")
 
 
 def feedback(exercise_id: str, answer) -> str:
-    result = run_check(exercise_id, answer)
+    result = run_check(exercise_id, answer, own_work=False)
     assert not result.passed, f"{exercise_id}: a wrong answer passed every case"
     text = " ".join(result.feedback)
     assert "Traceback" not in text
@@ -34,7 +34,7 @@ def test_three_exercises_per_lesson():
 
 @pytest.mark.parametrize("ex", exercises(list(LESSONS)), ids=lambda e: e.id)
 def test_reference_passes_its_own_cases(ex):
-    result = run_check(ex.id, ex.reference)
+    result = run_check(ex.id, ex.reference, own_work=False)
     assert result.passed, result.feedback
     assert result.score == ex.points
 
@@ -44,7 +44,7 @@ def test_not_done_yet_scores_zero(ex):
     def stub(*args):
         raise NotImplementedError(f"Exercise {ex.id}: write your code here")
 
-    result = run_check(ex.id, stub)
+    result = run_check(ex.id, stub, own_work=False)
     assert result.score == 0 and "not done yet" in result.feedback[0]
 
 
@@ -112,7 +112,7 @@ def _ray(origin, hit, size, cell_size, hit_push, *, transpose=False, bound=True,
 
 
 def test_ray_samples_mistakes():
-    assert run_check("01.ray_samples", _ray).passed
+    assert run_check("01.ray_samples", _ray, own_work=False).passed
     assert "transposed" in feedback("01.ray_samples", lambda *a: _ray(*a, transpose=True))
     assert "negative index" in feedback("01.ray_samples", lambda *a: _ray(*a, bound=False))
     assert "2 * hit_push short" in feedback("01.ray_samples", lambda *a: _ray(*a, short=False))
@@ -164,7 +164,7 @@ def _greedy(start, waypoints, goal, *, manhattan=False, ties_last=False, from_st
 
 
 def test_greedy_mistakes():
-    assert run_check("02.greedy_order", _greedy).passed
+    assert run_check("02.greedy_order", _greedy, own_work=False).passed
     assert "eq. 1 uses the straight line" in feedback(
         "02.greedy_order", lambda *a: _greedy(*a, manhattan=True)
     )
@@ -190,7 +190,7 @@ def _probabilistic(start, wps, goal, gamma, seed, *, multiply=False, zero=False,
 
 
 def test_probabilistic_mistakes():
-    assert run_check("02.probabilistic_order", _probabilistic).passed
+    assert run_check("02.probabilistic_order", _probabilistic, own_work=False).passed
     multiplied = feedback("02.probabilistic_order", lambda *a: _probabilistic(*a, multiply=True))
     assert "gamma divides" in multiplied
     zero = feedback("02.probabilistic_order", lambda *a: _probabilistic(*a, zero=True))
@@ -213,7 +213,7 @@ def _points(cells, r, s, *, last=True, corner=False):
 
 
 def test_path_points_mistakes():
-    assert run_check("03.path_points", _points).passed
+    assert run_check("03.path_points", _points, own_work=False).passed
     assert "closes the path" in feedback("03.path_points", lambda *a: _points(*a, last=False))
     assert "cell centres" in feedback("03.path_points", lambda *a: _points(*a, corner=True))
 

@@ -56,7 +56,7 @@ def _solution(exercise_id: str):
 
 
 def _feedback(exercise_id: str, answer) -> str:
-    result = run_check(exercise_id, answer)
+    result = run_check(exercise_id, answer, own_work=False)
     assert not result.passed, f"{exercise_id}: a wrong answer passed"
     text = " ".join(result.feedback)
     assert "Traceback" not in text and text
@@ -74,8 +74,8 @@ def test_enough_exercises_in_each_lesson():
 def test_reference_and_notebook_solution_score_full_marks(exercise_id):
     ex = exercises([exercise_id[:2]])
     reference = next(e for e in ex if e.id == exercise_id).reference
-    assert run_check(exercise_id, reference).passed
-    result = run_check(exercise_id, _solution(exercise_id))
+    assert run_check(exercise_id, reference, own_work=False).passed
+    result = run_check(exercise_id, _solution(exercise_id), own_work=False)
     assert result.passed, result.feedback
 
 
@@ -84,7 +84,7 @@ def test_the_stub_scores_zero_and_says_not_done(exercise_id):
     def stub(*args):
         raise NotImplementedError("write your solution here")
 
-    result = run_check(exercise_id, stub)
+    result = run_check(exercise_id, stub, own_work=False)
     assert result.score == 0 and "not done yet" in result.feedback[0]
 
 

@@ -14,7 +14,7 @@ def test_the_references_pass_every_case():
         ("07.accuracy", reference_accuracy),
         ("07.percentile", reference_percentile),
     ):
-        result = run_check(exercise_id, answer)
+        result = run_check(exercise_id, answer, own_work=False)
         assert result.score == result.max and not result.feedback
 
 
@@ -28,7 +28,7 @@ def test_the_references_pass_every_case():
     ],
 )
 def test_accuracy_mutants_fail(mutant):
-    result = run_check("07.accuracy", mutant)
+    result = run_check("07.accuracy", mutant, own_work=False)
     assert result.score < result.max and result.feedback
 
 
@@ -41,5 +41,5 @@ def test_accuracy_mutants_fail(mutant):
     ],
 )
 def test_percentile_mutants_fail(mutant):
-    result = run_check("07.percentile", mutant)
+    result = run_check("07.percentile", mutant, own_work=False)
     assert result.score < result.max and result.feedback

@@ -11,8 +11,8 @@ from mwnav.course.lesson08 import reference_nees, reference_position_std
 
 
 def test_references_pass():
-    assert run_check("08.position_std", reference_position_std).passed
-    assert run_check("08.nees", reference_nees).passed
+    assert run_check("08.position_std", reference_position_std, own_work=False).passed
+    assert run_check("08.nees", reference_nees, own_work=False).passed
 
 
 def _smaller_axis(cov):
@@ -30,7 +30,7 @@ def _smaller_axis(cov):
     ],
 )
 def test_position_std_mutants_fail(mutant):
-    result = run_check("08.position_std", mutant)
+    result = run_check("08.position_std", mutant, own_work=False)
     assert not result.passed and all(f.endswith(".") for f in result.feedback)
 
 
@@ -49,5 +49,5 @@ def _diagonal_only(e, cov):
 
 @pytest.mark.parametrize("mutant", [_times_cov, _plus_b, _diagonal_only])
 def test_nees_mutants_fail(mutant):
-    result = run_check("08.nees", mutant)
+    result = run_check("08.nees", mutant, own_work=False)
     assert not result.passed and result.feedback

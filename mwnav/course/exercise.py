@@ -265,8 +265,12 @@ def _case_name(case: Case) -> str:
     return (case.__doc__ or case.__name__.replace("_", " ")).strip().splitlines()[0]
 
 
-def run_check(exercise_id: str, answer: Any) -> CheckResult:
+def run_check(exercise_id: str, answer: Any, *, own_work: bool = True) -> CheckResult:
     """Run every case of the exercise on ``answer`` and score it (prints nothing).
+
+    An answer that calls one of the exercise's forbidden functions (its reference among them)
+    scores nothing without running the cases; ``own_work=False`` runs the cases anyway (how the
+    tests check that mwnav's own functions pass them).
 
     With ``MWNAV_CHECK_TIMEOUT`` set (``mwnav grade`` sets it), a check that runs longer stops:
     the case it was in and the ones after it fail, so a loop that never ends costs that
@@ -275,7 +279,7 @@ def run_check(exercise_id: str, answer: Any) -> CheckResult:
     ex = exercise(exercise_id)
     if answer is None or answer is Ellipsis:
         return CheckResult(ex.id, 0.0, float(ex.points), ("not done yet: write the solution.",))
-    shortcut = borrowed(answer, ex.forbidden_functions())
+    shortcut = borrowed(answer, ex.forbidden_functions()) if own_work else None
     if shortcut is not None:
         return CheckResult(ex.id, 0.0, float(ex.points), (
             f"your answer calls {shortcut}, which already does what this exercise asks: write "
