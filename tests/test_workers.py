@@ -90,10 +90,13 @@ def test_no_worker_outlives_a_stopped_soak(sig, tmp_path):
 
 def test_workers_are_killed_not_awaited_when_the_parent_crashes():
     tic = time.monotonic()
+    # Only the children this pool starts: in a whole test session the process may have others
+    # (a notebook kernel, a browser) that are none of this test's business.
+    before = _children(os.getpid())
     with pytest.raises(RuntimeError, match="crash"), worker_pool(2) as pool:
         futures = [pool.submit(time.sleep, 60) for _ in range(2)]
-        assert _wait_for(lambda: len(_children(os.getpid())) >= 2, 30)
-        workers = _children(os.getpid())
+        assert _wait_for(lambda: len(_children(os.getpid()) - before) >= 2, 30)
+        workers = _children(os.getpid()) - before
         raise RuntimeError("crash in the parent")
     assert time.monotonic() - tic < 20  # not the 60 s the tasks would take
     assert _wait_for(lambda: not any(map(_alive, workers)), 5)
