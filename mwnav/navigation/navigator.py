@@ -36,7 +36,7 @@ from mwnav.navigation.authors import authors_references, known_map_options, tied
 from mwnav.navigation.config import NavigatorConfig
 from mwnav.navigation.recovery import backoff_is_free
 from mwnav.navigation.safety import FaultGuard
-from mwnav.navigation.targets import TargetPlanner
+from mwnav.navigation.targets import TargetPlanner, rejoin_point
 from mwnav.reference.windows import (
     nearest_index,
     point_window,
@@ -134,6 +134,7 @@ class Navigator:
         self._plan: tuple[np.ndarray, int] | None = None  # last good controls and their age
         self._manoeuvre: tuple[float, Command] | None = None  # (until, command): back-off, turn
         self._best = (math.inf, -1, 0.0)  # (distance to target, progress, time of last progress)
+        self._radius = self.robot.diameter / 2
         self.safety = FaultGuard(task, self.config, self.robot, log=self._log, reset=self.mpc.reset)
 
     # --- the planner's state, for lessons and plots -------------------------------------------
@@ -293,6 +294,9 @@ class Navigator:
                 spacing = self.config.cruise_speed * self.mpc.config.dt
                 here = project_onto_path(self.path.points, self.progress, pose[:2])
                 window = np.vstack([(here[0], here[1], window[0, 2]), window])
+                lead = rejoin_point(pose, here, window[0, 2], self.known_map, radius=self._radius)
+                if lead is not None:  # off the centre line: back to it first (targets.py)
+                    window = np.vstack([lead, window])
                 window = resample_window(window, spacing, horizon, start=spacing)
         self.window = window
         # Reference speed along distinct points, zero where the window is padded with its end,

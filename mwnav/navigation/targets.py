@@ -290,3 +290,49 @@ class TargetPlanner:
         )
         self.paths.append(self.path.points)
         self._log(EventKind.REPLANNED, target, f"{reason}: {len(cells)} cells to target")
+
+
+def rejoin_point(
+    pose: np.ndarray, here: np.ndarray, heading: float, known_map: KnownMap, *, radius: float
+) -> tuple[float, float, float] | None:
+    """A lead-in reference from the robot back to the path, when driving on off it would touch.
+
+    A path is planned from the centre of the robot's cell, but the robot may replan mid-cell,
+    moving, near the cell's edge (a new obstacle seen while it drives on towards another
+    neighbour, or a waypoint reached a quarter of a cell off its centre). Asked to join the new
+    path further along, the MPC, which knows no obstacles, cuts across to it; when the robot is
+    more than half a cell less its radius off the centre line, its disc carried along the path
+    for one cell (``heading``, the path's direction at ``here``, the robot's projection onto
+    it) sweeps over a known blocked cell beside the path. Then the lead-in, the robot's own
+    position facing ``here``, makes the references run back to the centre line first, inside
+    the robot's own cell, and only then along the path. None when no lead-in is needed.
+
+    Examples
+    --------
+    >>> from mwnav.mapping.known_map import KnownMap
+    >>> known = KnownMap(4)
+    >>> pose, here = np.array([1.87, 0.5, 0.0]), np.array([1.5, 0.5])  # heading north from here
+    >>> rejoin_point(pose, here, math.pi / 2, known, radius=0.27) is None  # nothing beside it
+    True
+    >>> _ = known.block([(2, 1)])  # the cell north-east of the robot's
+    >>> rejoin_point(pose, here, math.pi / 2, known, radius=0.27)
+    (1.87, 0.5, 3.141592653589793)
+    """
+    x, y = float(pose[0]), float(pose[1])
+    dx, dy = float(here[0]) - x, float(here[1]) - y
+    cell, n, blocked = known_map.cell_size, known_map.size, known_map.blocked
+    if math.hypot(dx, dy) <= cell / 2 - radius:
+        return None
+    c, s = math.cos(heading), math.sin(heading)
+    for k in range(11):  # the disc carried one cell along the path, in tenths
+        px, py = x + 0.1 * k * cell * c, y + 0.1 * k * cell * s
+        i0, j0 = int((px - radius) // cell), int((py - radius) // cell)
+        i1, j1 = int((px + radius) // cell), int((py + radius) // cell)
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                if (i, j) in blocked or not (0 <= i < n and 0 <= j < n):  # or the outer wall
+                    qx = min(max(px, i * cell), (i + 1) * cell)  # nearest point of the cell
+                    qy = min(max(py, j * cell), (j + 1) * cell)
+                    if math.hypot(px - qx, py - qy) < radius:
+                        return (x, y, math.atan2(dy, dx))
+    return None
