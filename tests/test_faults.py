@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -350,3 +351,39 @@ def test_consistency_and_narrow_print_their_tables(capsys):
     assert main(["bench", "narrow", "--cells", "0.6", "1.0", "--seeds", "1"]) == 0
     out = capsys.readouterr().out
     assert "| 0.6 | refused |" in out and "| 1 | driven | 1/1 | 0 | 0 |" in out
+
+
+def _turning_drive(odometry_scale: float, odometry_noise: float, seed: int = 5):
+    """Ticks of a robot driving 0.5 m/s and turning 1 rad/s every other second: truth, readings."""
+    rng = np.random.default_rng(seed)
+    truth, rows = np.zeros(3), []
+    for k in range(1200):
+        v, w = 0.5, (1.0 if (k // 10) % 2 else 0.0)
+        m = truth[2] + 0.05 * w
+        truth = truth + [0.1 * v * math.cos(m), 0.1 * v * math.sin(m), 0.1 * w]
+        noise = 1 + odometry_noise * rng.normal(size=2)
+        odometry = (v * odometry_scale * noise[0], w * odometry_scale * noise[1])
+        gps = (truth[0] + 0.1 * rng.normal(), truth[1] + 0.1 * rng.normal())
+        rows.append((truth.copy(), odometry, gps, truth[2] + 0.02 * rng.normal()))
+    return rows
+
+
+def _nees_xy(cfg: EstimatorConfig, rows) -> tuple[float, PoseEstimator]:
+    est, nees = PoseEstimator((0.0, 0.0, 0.0), cfg), []
+    for truth, odometry, gps, yaw in rows:
+        est.step(gps, yaw, odometry, 0.1)
+        e = est.pose[:2] - truth[:2]
+        nees.append(float(e @ np.linalg.solve(est.cov[:2, :2], e)))
+    return float(np.mean(nees[200:])), est
+
+
+def test_slipping_wheels_checked_against_the_imu_widen_the_odometry_noise():
+    cfg = EstimatorConfig.from_noise(gps_std=0.1, imu_std=0.02)
+    exact, est = _nees_xy(cfg, _turning_drive(1.0, 0.0))
+    assert est.odometry_std_rel == max(cfg.v_std_rel, cfg.w_std_rel)  # nothing to widen
+    slipping = _turning_drive(1.1, 0.1)  # 10 % too much motion, 10 % noise per reading
+    honest, est = _nees_xy(cfg, slipping)
+    assert 0.15 < est.odometry_std_rel < 0.5  # matched to the second-long segments
+    blind, _ = _nees_xy(replace(cfg, slip_memory=0.0), slipping)  # the check off
+    assert honest < 0.6 * blind and honest < 4.0, (honest, blind)
+    assert exact < 3.0

@@ -22,7 +22,12 @@ it was wrong by about that much and snaps to the sensor.
 
 *Slip.* Wheels turning against a wall report motion the robot does not make. When two GPS
 readings in a row fall outside their 95 % ellipse, the filter stops trusting the wheels as much
-(a larger position random walk, ``contact_slip_std``) until a reading fits well again.
+(a larger position random walk, ``contact_slip_std``) until a reading fits well again. And the
+wheels are checked against the IMU: over each second the odometry's turn and the IMU's differ by
+the readings' noise plus the odometry's error; the disagreement beyond what the filter expects,
+per radian turned, estimates the odometry's real relative error (covariance matching), used for
+``v`` and ``w`` while it exceeds the configured one. Slipping or mis-scaled wheels so widen the
+filter's uncertainty instead of making it over-confident.
 
 *Dropouts* (``None``, NaN or inf) are skipped updates: no information, so the prediction stands
 and ``P`` keeps growing until a reading arrives. This is how ROS's robot_localization handles them.

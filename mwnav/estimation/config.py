@@ -63,6 +63,12 @@ class EstimatorConfig:
     max_rejections : int
         After this many consecutive gated-out readings of one sensor, the next one is accepted
         and the covariance inflated (see the module notes); >= 0 (0 accepts every reading).
+    slip_memory : float
+        Seconds over which the odometry is checked against the IMU: the wheels' turn between
+        two yaw readings against the readings' difference. Their disagreement beyond the IMU's
+        own noise, per radian turned, estimates the odometry's actual relative error (slip, a
+        wrong wheel radius), used instead of ``v_std_rel`` and ``w_std_rel`` while larger;
+        0 turns the check off.
 
     Examples
     --------
@@ -91,6 +97,7 @@ class EstimatorConfig:
     init_yaw_std: float = 0.1
     gate_probability: float = 0.999
     max_rejections: int = 10
+    slip_memory: float = 30.0
 
     def __post_init__(self) -> None:
         positive = ("gps_std", "imu_std", "init_x_std", "init_y_std", "init_yaw_std")

@@ -20,6 +20,15 @@ from mwnav.reference.yaw import wrap_to_pi
 __all__ = ["PoseEstimator"]
 
 
+# The odometry check against the IMU: segments of at least a second (a turn long enough for a
+# scale error to stand out of the IMU's noise); one segment's disagreement counts at most
+# (0.5 rad)^2, so that a glitch cannot dominate; the estimate is used once the decayed squared
+# ticks add up to 0.5 rad^2 (50 ticks turning 0.1 rad each).
+_SEGMENT = 1.0
+_MAX_DISAGREEMENT = 0.25
+_MIN_TURNS = 0.5
+
+
 def _wrap(angle: float) -> float:
     # Adding 0.0 turns wrap_to_pi's -0.0 for a zero angle into 0.0.
     return float(wrap_to_pi(angle)) + 0.0
@@ -78,6 +87,13 @@ class PoseEstimator:
         self._slipping = False
         self._last_odometry = (0.0, 0.0)
         self.last_nis: dict[str, float | None] = {"gps": None, "imu": None}
+        # Odometry check against the IMU (see EstimatorConfig.slip_memory): the raw yaw reading
+        # that opened the current segment, the odometry's turn since (and its per-tick squares),
+        # and the decayed sums of the excess squared disagreement and of the squared ticks.
+        self._imu_last: float | None = None
+        self._turn = self._turn2 = self._since = 0.0
+        self._excess = self._turns = 0.0
+        self._odometry_rel = 0.0
 
     # -- the belief -------------------------------------------------------------------------
 
@@ -121,6 +137,12 @@ class PoseEstimator:
         return self._status["imu"]
 
     @property
+    def odometry_std_rel(self) -> float:
+        """The relative odometry noise in use: the configured one, or the IMU-checked if larger."""
+        cfg = self.config
+        return max(cfg.v_std_rel, cfg.w_std_rel, self._odometry_rel)
+
+    @property
     def slipping(self) -> bool:
         """Whether the GPS currently says the wheels are wrong (contact random walk in use)."""
         return self._slipping
@@ -156,10 +178,32 @@ class PoseEstimator:
         return self.pose
 
     def _odometry_std(self, v: float, w: float) -> tuple[float, float]:
-        cfg = self.config
-        return math.hypot(cfg.v_std_min, cfg.v_std_rel * v), math.hypot(
-            cfg.w_std_min, cfg.w_std_rel * w
+        cfg, rel = self.config, self._odometry_rel
+        return math.hypot(cfg.v_std_min, max(cfg.v_std_rel, rel) * v), math.hypot(
+            cfg.w_std_min, max(cfg.w_std_rel, rel) * w
         )
+
+    def _check_odometry(self, z: float) -> None:
+        # Over a segment of at least _SEGMENT s the IMU turned by the difference of its two raw
+        # readings and the wheels by the odometry's turn. The filter expects them to disagree by
+        # the readings' noise (variance 2 R) plus its own odometry noise summed over the
+        # segment's ticks, rel^2 * sum((w dt)^2); the decayed excess over the decayed sums of
+        # (w dt)^2 is the rel that makes the expectation match what happened (covariance
+        # matching), random and systematic error alike. It applies to v as well: a slipping or
+        # mis-scaled wheel falsifies both.
+        memory = self.config.slip_memory
+        if memory <= 0:
+            return
+        if self._imu_last is not None and self._since < _SEGMENT:
+            return
+        if self._imu_last is not None:
+            e = _wrap(z - self._imu_last - self._turn)
+            keep = math.exp(-self._since / memory)
+            self._excess = keep * self._excess + min(e * e, _MAX_DISAGREEMENT) - 2 * self._imu_var
+            self._turns = keep * self._turns + self._turn2
+            if self._turns >= _MIN_TURNS:
+                self._odometry_rel = min(math.sqrt(max(self._excess, 0.0) / self._turns), 1.0)
+        self._imu_last, self._turn, self._turn2, self._since = z, 0.0, 0.0, 0.0
 
     @staticmethod
     def _finite(value: object, name: str) -> float:
@@ -170,6 +214,12 @@ class PoseEstimator:
         return float(value)  # type: ignore[arg-type]
 
     def _propagate(self, v: float, w: float, dt: float, sv: float, sw: float) -> None:
+        turn = w * dt
+        self._turn, self._turn2, self._since = (
+            self._turn + turn,
+            self._turn2 + turn * turn,
+            self._since + dt,
+        )
         x, y, yaw = self._x
         mid = yaw + 0.5 * w * dt
         c, s = math.cos(mid), math.sin(mid)
@@ -224,6 +274,7 @@ class PoseEstimator:
         z = reading_or_none(yaw, 1, "imu_yaw")
         if z is None:
             return self._record("imu", "dropped")
+        self._check_odometry(float(z[0]))
         return self._record("imu", self._update_yaw(float(wrap_to_pi(float(z[0]) - self._x[2]))))
 
     def _update_xy(self, zx: float, zy: float) -> Status:
