@@ -252,7 +252,7 @@ def test_gps_outage_grows_uncertainty_and_recovers():
         est.step(d.gps[k], d.imu[k], d.odometry[k], DT)
         stds.append(est.position_std)
         errors.append(np.hypot(*(est.pose[:2] - d.truth[k + 1][:2])))
-    assert stds[499] > 4 * stds[199]
+    assert stds[499] > 3 * stds[199]
     assert np.all(np.diff(stds[200:500]) > 0)  # the IMU pins the yaw, not the position
     assert max(errors[520:]) < 3 * 0.05  # back to GPS accuracy within 2 s
     assert est.counts["gps"].forced == 0  # the grown covariance made the return acceptable

@@ -134,7 +134,8 @@ def _reference_ekf(x, p, steps, cfg):
 
 def test_closed_form_filter_matches_the_matrix_form():
     rng = np.random.default_rng(3)
-    cfg = EstimatorConfig(contact_slip_std=0.0, gate_probability=1 - 1e-15)  # no gating
+    # No gating, no odometry check against the IMU (the matrix form has neither).
+    cfg = EstimatorConfig(contact_slip_std=0.0, gate_probability=1 - 1e-15, slip_memory=0.0)
     steps, truth = [], np.zeros(3)
     for _ in range(200):
         v, w = 0.5 + 0.1 * rng.normal(), 0.3 * rng.normal()
@@ -255,7 +256,7 @@ def _faulty(fault: str, seed: int, **kwargs):
     return world, simulate(world, config=config, seed=seed, max_time=240.0, **kwargs)
 
 
-@pytest.mark.parametrize("fault", ["gps-gone", "gps-imu-gone", "lidar-blind"])
+@pytest.mark.parametrize("fault", ["gps-imu-gone", "lidar-blind"])
 def test_a_lost_sensor_ends_the_mission_safely_and_says_why(fault):
     world, result = _faulty(fault, 11)
     assert result.metrics.collisions == 0
@@ -274,17 +275,44 @@ def test_a_lost_sensor_ends_the_mission_safely_and_says_why(fault):
         ]
 
 
+def test_without_any_gps_the_wheels_and_the_imu_carry_a_short_mission_honestly():
+    world, result = _faulty("gps-gone", 11)
+    assert result.metrics.success and false_reaches(result) == 0
+    std, pose, truth = result.log.position_std, result.log.pose, result.trajectory
+    assert np.all(np.diff(std) > -1e-9)  # no fix: the uncertainty only grows
+    # The truth a tick's estimate is of: the trajectory's row before (rows follow the physics).
+    error = np.hypot(pose[1:, 0] - truth.x[:-1], pose[1:, 1] - truth.y[:-1])
+    assert np.all(error < 3 * std[1:])
+
+
 def test_a_biased_gps_is_measured_and_the_mission_succeeds():
     world, result = _faulty("gps-bias", 12)
     assert result.metrics.success and false_reaches(result) == 0
     assert any("GPS biased" in e.detail for e in result.events_of(EventKind.LOCALIZATION_DEGRADED))
 
 
-def test_a_gps_outage_stops_the_robot_until_fixes_return():
+def _outage_mission(estimator: EstimatorConfig | None = None):
     world = GridWorld.random(13, size=6, n_waypoints=3, n_obstacles=(4, 6))
     sim = fault_preset("none", base=noise_preset("realistic"))
     sim = SimConfig(**{**sim.__dict__, "gps": GpsConfig(noise_std=0.05, outages=((5.0, 25.0),))})
-    result = simulate(world, config=MissionConfig(sim=sim), seed=13, max_time=240.0)
+    navigator = replace(MissionConfig().navigator, estimator=estimator)
+    config = MissionConfig(sim=sim, navigator=navigator)
+    return simulate(world, config=config, seed=13, max_time=240.0)
+
+
+def test_a_gps_outage_is_driven_through_on_the_wheels_and_the_imu():
+    result = _outage_mission()
+    assert result.metrics.success and result.metrics.collisions == 0
+    assert not result.events_of(EventKind.LOCALIZATION_LOST)
+    t, std = result.log.t, result.log.position_std
+    assert std[(t > 6.0) & (t < 25.0)].max() > 1.2 * std[t < 5.0].max()  # grows without fixes
+
+
+def test_a_gps_outage_stops_the_robot_until_fixes_return():
+    # A filter that trusts its wheels less (5 % odometry noise, a 2 cm/sqrt(s) random walk)
+    # is lost within the outage: the robot stands still until the fixes return.
+    cautious = EstimatorConfig(gps_std=0.05, v_std_rel=0.05, w_std_rel=0.05, slip_std=0.02)
+    result = _outage_mission(cautious)
     assert result.metrics.success and result.metrics.collisions == 0
     (lost,) = result.events_of(EventKind.LOCALIZATION_LOST)
     assert 5.0 < lost.t < 25.0
@@ -380,7 +408,7 @@ def _nees_xy(cfg: EstimatorConfig, rows) -> tuple[float, PoseEstimator]:
 def test_slipping_wheels_checked_against_the_imu_widen_the_odometry_noise():
     cfg = EstimatorConfig.from_noise(gps_std=0.1, imu_std=0.02)
     exact, est = _nees_xy(cfg, _turning_drive(1.0, 0.0))
-    assert est.odometry_std_rel == max(cfg.v_std_rel, cfg.w_std_rel)  # nothing to widen
+    assert est.odometry_std_rel < 0.05  # next to nothing to widen: the IMU noise only
     slipping = _turning_drive(1.1, 0.1)  # 10 % too much motion, 10 % noise per reading
     honest, est = _nees_xy(cfg, slipping)
     assert 0.15 < est.odometry_std_rel < 0.5  # matched to the second-long segments

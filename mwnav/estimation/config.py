@@ -85,11 +85,11 @@ class EstimatorConfig:
 
     gps_std: float = 0.05
     imu_std: float = 0.01
-    v_std_rel: float = 0.05
-    w_std_rel: float = 0.05
+    v_std_rel: float = 0.01
+    w_std_rel: float = 0.01
     v_std_min: float = 0.01
     w_std_min: float = 0.02
-    slip_std: float = 0.02
+    slip_std: float = 0.005
     yaw_slip_std: float = 0.01
     contact_slip_std: float = 0.15
     init_x_std: float = 0.1

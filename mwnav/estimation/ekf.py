@@ -22,11 +22,11 @@ __all__ = ["PoseEstimator"]
 
 # The odometry check against the IMU: segments of at least a second (a turn long enough for a
 # scale error to stand out of the IMU's noise); one segment's disagreement counts at most
-# (0.5 rad)^2, so that a glitch cannot dominate; the estimate is used once the decayed squared
-# ticks add up to 0.5 rad^2 (50 ticks turning 0.1 rad each).
+# (0.5 rad)^2, so that a glitch cannot dominate; the configured noise weighs as much as 0.1 rad^2
+# of squared ticks (ten ticks turning 0.1 rad each, a second's turn at 1 rad/s).
 _SEGMENT = 1.0
 _MAX_DISAGREEMENT = 0.25
-_MIN_TURNS = 0.5
+_PRIOR_TURNS = 0.1
 
 
 def _wrap(angle: float) -> float:
@@ -201,8 +201,11 @@ class PoseEstimator:
             keep = math.exp(-self._since / memory)
             self._excess = keep * self._excess + min(e * e, _MAX_DISAGREEMENT) - 2 * self._imu_var
             self._turns = keep * self._turns + self._turn2
-            if self._turns >= _MIN_TURNS:
-                self._odometry_rel = min(math.sqrt(max(self._excess, 0.0) / self._turns), 1.0)
+            # The configured noise as a prior worth _PRIOR_TURNS of turning: the estimate starts
+            # there and moves with the first turns, without a division by nearly nothing.
+            prior = max(self.config.v_std_rel, self.config.w_std_rel) ** 2 * _PRIOR_TURNS
+            ratio = (max(self._excess, 0.0) + prior) / (self._turns + _PRIOR_TURNS)
+            self._odometry_rel = min(math.sqrt(ratio), 1.0)
         self._imu_last, self._turn, self._turn2, self._since = z, 0.0, 0.0, 0.0
 
     @staticmethod
