@@ -28,6 +28,15 @@ def test_a_lead_in_only_when_the_disc_carried_along_the_path_would_touch_a_known
     assert rejoin_point(pose, here, NORTH, other, radius=0.27) is None
 
 
+def test_the_lead_in_yaw_is_unwrapped_near_the_robot_yaw():
+    # Facing west at yaw -3.1, 0.37 m east of the line: the way back is yaw -pi here, not +pi,
+    # which would ask the MPC for a full turn on the spot.
+    known = KnownMap(6)
+    known.block([(3, 3)])
+    pose, here = np.array([2.87, 2.5, -3.1]), np.array([2.5, 2.5])
+    assert rejoin_point(pose, here, NORTH, known, radius=0.27)[2] == pytest.approx(-math.pi)
+
+
 def test_the_outer_wall_counts_as_blocked():
     pose, here = np.array([0.13, 2.5, NORTH]), np.array([0.5, 2.5])  # 0.37 m west of the line
     lead = rejoin_point(pose, here, NORTH, KnownMap(6), radius=0.27)

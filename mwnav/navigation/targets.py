@@ -317,6 +317,9 @@ def rejoin_point(
     >>> _ = known.block([(2, 1)])  # the cell north-east of the robot's
     >>> rejoin_point(pose, here, math.pi / 2, known, radius=0.27)
     (1.87, 0.5, 3.141592653589793)
+    >>> facing_west = np.array([1.87, 0.5, -3.1])  # its yaw near -pi: the lead-in's too
+    >>> round(rejoin_point(facing_west, here, math.pi / 2, known, radius=0.27)[2], 4)
+    -3.1416
     """
     x, y = float(pose[0]), float(pose[1])
     dx, dy = float(here[0]) - x, float(here[1]) - y
@@ -334,5 +337,8 @@ def rejoin_point(
                     qx = min(max(px, i * cell), (i + 1) * cell)  # nearest point of the cell
                     qy = min(max(py, j * cell), (j + 1) * cell)
                     if math.hypot(px - qx, py - qy) < radius:
-                        return (x, y, math.atan2(dy, dx))
+                        # Unwrapped near the robot's yaw, as the window's yaws are: 2 pi off
+                        # would ask the MPC for a full turn on the spot.
+                        yaw = float(pose[2])
+                        return (x, y, yaw + float(wrap_to_pi(math.atan2(dy, dx) - yaw)))
     return None
