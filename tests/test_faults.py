@@ -18,7 +18,7 @@ from mwnav.events import EventKind
 from mwnav.interfaces import LidarScan, Observation
 from mwnav.mission import MissionConfig, default_max_time, simulate
 from mwnav.navigation.contact import ContactConfig, ContactGuard
-from mwnav.navigation.localization import LocalizationConfig, LocalizationMonitor
+from mwnav.navigation.localization import LocalizationConfig, LocalizationMonitor, filter_tick
 from mwnav.navigation.navigator import Navigator
 from mwnav.sim import (
     FAULT_PRESETS,
@@ -219,6 +219,25 @@ def test_monitor_measures_a_gps_bias_at_the_known_start():
     for _ in range(5):
         clean.correct_gps((0.5 + 0.05 * rng.normal(), 0.5), (0.5, 0.5))
     assert clean.gps_offset == (0.0, 0.0) and not clean.take_events()
+    # The subtracted offset is a mean of five readings: its own error, about 0.05 / sqrt(5),
+    # is common to every corrected reading, and the filter's position std stays above it.
+    assert 0.01 < monitor.bias_std < 0.05 and clean.bias_std == 0.0
+    est = PoseEstimator((1.0, 0.5, 0.0))
+    for _ in range(200):
+        filter_tick(est, monitor, (1.4, 0.2), (0.0,), (0.0, 0.0), 0.1, log=lambda *a: None)
+    assert est.config.gps_floor_std == monitor.bias_std
+    assert est.position_std == pytest.approx(monitor.bias_std, rel=0.05)
+
+
+def test_a_common_gps_error_floors_the_position_variance():
+    est = PoseEstimator((0.0, 0.0, 0.0), EstimatorConfig(gps_floor_std=0.03))
+    for _ in range(500):
+        est.step((0.0, 0.0), 0.0, (0.0, 0.0), 0.1)
+    assert est.position_std == pytest.approx(0.03)
+    free = PoseEstimator((0.0, 0.0, 0.0))
+    for _ in range(500):
+        free.step((0.0, 0.0), 0.0, (0.0, 0.0), 0.1)
+    assert free.position_std < 0.02
 
 
 def test_contact_guard_counts_per_target():

@@ -63,6 +63,10 @@ class EstimatorConfig:
     max_rejections : int
         After this many consecutive gated-out readings of one sensor, the next one is accepted
         and the covariance inflated (see the module notes); >= 0 (0 accepts every reading).
+    gps_floor_std : float
+        Std (m) of an error common to every GPS reading, such as what is left of a bias that
+        was measured and subtracted: the x and y variances never fall below its square. 0 (the
+        default) for a GPS whose readings' errors are independent.
     slip_memory : float
         Seconds over which the odometry is checked against the IMU: the wheels' turn between
         two yaw readings against the readings' difference. Their disagreement beyond the IMU's
@@ -98,6 +102,7 @@ class EstimatorConfig:
     gate_probability: float = 0.999
     max_rejections: int = 10
     slip_memory: float = 30.0
+    gps_floor_std: float = 0.0
 
     def __post_init__(self) -> None:
         positive = ("gps_std", "imu_std", "init_x_std", "init_y_std", "init_yaw_std")

@@ -352,8 +352,10 @@ class PoseEstimator:
     def _floor(self) -> None:
         # Round-off of P - K S K^T can leave a variance a hair below zero when a precise
         # sensor has just pinned it; a covariance is never negative.
-        p = self._P
-        p[0], p[3], p[5] = max(p[0], 1e-12), max(p[3], 1e-12), max(p[5], 1e-12)
+        # A GPS whose bias was measured and subtracted keeps the measurement's own error, the
+        # same in every reading: no number of readings averages it away (gps_floor_std).
+        p, xy = self._P, max(self.config.gps_floor_std**2, 1e-12)
+        p[0], p[3], p[5] = max(p[0], xy), max(p[3], xy), max(p[5], 1e-12)
 
     def _watch_slip(self, d2: float) -> None:
         # One far reading is an outlier; several in a row mean the odometry is moving the

@@ -115,6 +115,7 @@ class LocalizationMonitor:
         self.start = (float(start[0]), float(start[1]))
         self.state = "ok"
         self.gps_offset = (0.0, 0.0)
+        self.bias_std = 0.0  # std (m) of the subtracted offset's own error
         self._offsets: list[tuple[float, float]] = []
         self._calibrated = config.calibration_readings == 0
         self._lost_since: float | None = None
@@ -157,6 +158,13 @@ class LocalizationMonitor:
         by = sum(o[1] for o in self._offsets) / n
         if math.hypot(bx, by) > self.config.bias_threshold:
             self.gps_offset = (bx, by)
+            # The measured offset is a mean of n readings: its own error (the spread over
+            # sqrt(n)) stays in every corrected reading.
+            spread = max(
+                math.sqrt(sum((o[k] - b) ** 2 for o in self._offsets) / max(n - 1, 1))
+                for k, b in ((0, bx), (1, by))
+            )
+            self.bias_std = spread / math.sqrt(n)
             self._events.append(
                 (
                     EventKind.LOCALIZATION_DEGRADED,
@@ -252,6 +260,8 @@ def filter_tick(
         gps, why = monitor.correct_gps(gps, tuple(estimator.pose[:2]))
         if why is not None:
             log(EventKind.READING_REJECTED, None, f"GPS {raw[0]:.2f}, {raw[1]:.2f}: {why}")
+        if monitor.bias_std > estimator.config.gps_floor_std:  # the filter learns of it
+            estimator.config = replace(estimator.config, gps_floor_std=monitor.bias_std)
     if estimator.update_gps(gps) is False and gps is not None:
         log(EventKind.READING_REJECTED, None, f"GPS {gps[0]:.2f}, {gps[1]:.2f} gated")
     heading = None if yaw is None else yaw[0]
