@@ -229,24 +229,6 @@ def test_monitor_measures_a_gps_bias_at_the_known_start():
     assert est.position_std == pytest.approx(monitor.bias_std, rel=0.05)
 
 
-def test_wheels_that_read_too_much_motion_are_not_taken_for_a_gps_bias():
-    # Driving away from the start, the dead-reckoned pose runs 20 % ahead of the truth: the GPS
-    # readings fall behind it by a sixth of the distance, 0.18 m on average over the check.
-    def offsets(monitor, bias):
-        for k in range(1, 11):
-            predicted = (0.5 + 0.2 * k, 0.5)  # 0.2 m a reading
-            truth = (0.5 + 0.2 * k / 1.2, 0.5)
-            monitor.correct_gps((truth[0] + bias[0], truth[1] + bias[1]), predicted)
-        return monitor.gps_offset
-
-    config = LocalizationConfig()
-    assert offsets(LocalizationMonitor(config, start=(0.5, 0.5)), (0.0, 0.0)) == (0.0, 0.0)
-    blind = replace(config, calibration_slip=1e-9)  # the wheels taken as exact
-    assert offsets(LocalizationMonitor(blind, start=(0.5, 0.5)), (0.0, 0.0))[0] < -0.15
-    real = offsets(LocalizationMonitor(config, start=(0.5, 0.5)), (0.0, 0.5))  # a 0.5 m bias
-    assert real[1] == pytest.approx(0.5)
-
-
 def test_a_common_gps_error_floors_the_position_variance():
     est = PoseEstimator((0.0, 0.0, 0.0), EstimatorConfig(gps_floor_std=0.03))
     for _ in range(500):

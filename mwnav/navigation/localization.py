@@ -62,10 +62,6 @@ class LocalizationConfig:
         bias check off.
     bias_threshold : float
         A mean offset from the known start larger than this (m) is taken as a GPS bias.
-    calibration_slip : float
-        The dead-reckoned pose the first readings are compared with is only as good as the
-        wheels: the threshold grows by this fraction of the distance from the start (0.15: a
-        wheel reading 10 % too much motion is not taken for a biased GPS).
     blind_ticks : int
         Consecutive scans without any return after which the LiDAR counts as blind.
     """
@@ -78,7 +74,6 @@ class LocalizationConfig:
     lost_wait: float = 40.0
     calibration_readings: int = 10
     bias_threshold: float = 0.15
-    calibration_slip: float = 0.15
     blind_ticks: int = 1
 
     def __post_init__(self) -> None:
@@ -122,7 +117,6 @@ class LocalizationMonitor:
         self.gps_offset = (0.0, 0.0)
         self.bias_std = 0.0  # std (m) of the subtracted offset's own error
         self._offsets: list[tuple[float, float]] = []
-        self._away: list[float] = []  # distance of the dead-reckoned pose from the start, m
         self._calibrated = config.calibration_readings == 0
         self._lost_since: float | None = None
         self._blind = 0
@@ -145,12 +139,10 @@ class LocalizationMonitor:
             return None, None
         if not self._calibrated:
             dx, dy = gps[0] - predicted[0], gps[1] - predicted[1]
-            away = math.dist(predicted, self.start)
             self._offsets.append((dx, dy))
-            self._away.append(away)
             if len(self._offsets) >= self.config.calibration_readings:
                 self._calibrate()
-            if math.hypot(dx, dy) > self._threshold(away):
+            if math.hypot(dx, dy) > self.config.bias_threshold:
                 return (
                     None,
                     f"{math.hypot(dx, dy):.2f} m from the pose dead reckoned from the start",
@@ -159,16 +151,12 @@ class LocalizationMonitor:
         bx, by = self.gps_offset
         return ((gps[0] - bx, gps[1] - by) if (bx or by) else gps), None
 
-    def _threshold(self, away: float) -> float:
-        # Readings taken ``away`` metres from the start: the wheels' error grows with it.
-        return self.config.bias_threshold + self.config.calibration_slip * away
-
     def _calibrate(self) -> None:
         self._calibrated = True
         n = len(self._offsets)
         bx = sum(o[0] for o in self._offsets) / n
         by = sum(o[1] for o in self._offsets) / n
-        if math.hypot(bx, by) > self._threshold(sum(self._away) / n):
+        if math.hypot(bx, by) > self.config.bias_threshold:
             self.gps_offset = (bx, by)
             # The measured offset is a mean of n readings: its own error (the spread over
             # sqrt(n)) stays in every corrected reading.
