@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -17,7 +18,7 @@ from mwnav.events import EventKind
 from mwnav.interfaces import LidarScan, Observation
 from mwnav.mission import MissionConfig, default_max_time, simulate
 from mwnav.navigation.contact import ContactConfig, ContactGuard
-from mwnav.navigation.localization import LocalizationConfig, LocalizationMonitor
+from mwnav.navigation.localization import LocalizationConfig, LocalizationMonitor, filter_tick
 from mwnav.navigation.navigator import Navigator
 from mwnav.sim import (
     FAULT_PRESETS,
@@ -133,7 +134,8 @@ def _reference_ekf(x, p, steps, cfg):
 
 def test_closed_form_filter_matches_the_matrix_form():
     rng = np.random.default_rng(3)
-    cfg = EstimatorConfig(contact_slip_std=0.0, gate_probability=1 - 1e-15)  # no gating
+    # No gating, no odometry check against the IMU (the matrix form has neither).
+    cfg = EstimatorConfig(contact_slip_std=0.0, gate_probability=1 - 1e-15, slip_memory=0.0)
     steps, truth = [], np.zeros(3)
     for _ in range(200):
         v, w = 0.5 + 0.1 * rng.normal(), 0.3 * rng.normal()
@@ -217,6 +219,25 @@ def test_monitor_measures_a_gps_bias_at_the_known_start():
     for _ in range(5):
         clean.correct_gps((0.5 + 0.05 * rng.normal(), 0.5), (0.5, 0.5))
     assert clean.gps_offset == (0.0, 0.0) and not clean.take_events()
+    # The subtracted offset is a mean of five readings: its own error, about 0.05 / sqrt(5),
+    # is common to every corrected reading, and the filter's position std stays above it.
+    assert 0.01 < monitor.bias_std < 0.05 and clean.bias_std == 0.0
+    est = PoseEstimator((1.0, 0.5, 0.0))
+    for _ in range(200):
+        filter_tick(est, monitor, (1.4, 0.2), (0.0,), (0.0, 0.0), 0.1, log=lambda *a: None)
+    assert est.config.gps_floor_std == monitor.bias_std
+    assert est.position_std == pytest.approx(monitor.bias_std, rel=0.05)
+
+
+def test_a_common_gps_error_floors_the_position_variance():
+    est = PoseEstimator((0.0, 0.0, 0.0), EstimatorConfig(gps_floor_std=0.03))
+    for _ in range(500):
+        est.step((0.0, 0.0), 0.0, (0.0, 0.0), 0.1)
+    assert est.position_std == pytest.approx(0.03)
+    free = PoseEstimator((0.0, 0.0, 0.0))
+    for _ in range(500):
+        free.step((0.0, 0.0), 0.0, (0.0, 0.0), 0.1)
+    assert free.position_std < 0.02
 
 
 def test_contact_guard_counts_per_target():
@@ -254,7 +275,7 @@ def _faulty(fault: str, seed: int, **kwargs):
     return world, simulate(world, config=config, seed=seed, max_time=240.0, **kwargs)
 
 
-@pytest.mark.parametrize("fault", ["gps-gone", "gps-imu-gone", "lidar-blind"])
+@pytest.mark.parametrize("fault", ["gps-imu-gone", "lidar-blind"])
 def test_a_lost_sensor_ends_the_mission_safely_and_says_why(fault):
     world, result = _faulty(fault, 11)
     assert result.metrics.collisions == 0
@@ -273,17 +294,44 @@ def test_a_lost_sensor_ends_the_mission_safely_and_says_why(fault):
         ]
 
 
+def test_without_any_gps_the_wheels_and_the_imu_carry_a_short_mission_honestly():
+    world, result = _faulty("gps-gone", 11)
+    assert result.metrics.success and false_reaches(result) == 0
+    std, pose, truth = result.log.position_std, result.log.pose, result.trajectory
+    assert np.all(np.diff(std) > -1e-9)  # no fix: the uncertainty only grows
+    # The truth a tick's estimate is of: the trajectory's row before (rows follow the physics).
+    error = np.hypot(pose[1:, 0] - truth.x[:-1], pose[1:, 1] - truth.y[:-1])
+    assert np.all(error < 3 * std[1:])
+
+
 def test_a_biased_gps_is_measured_and_the_mission_succeeds():
     world, result = _faulty("gps-bias", 12)
     assert result.metrics.success and false_reaches(result) == 0
     assert any("GPS biased" in e.detail for e in result.events_of(EventKind.LOCALIZATION_DEGRADED))
 
 
-def test_a_gps_outage_stops_the_robot_until_fixes_return():
+def _outage_mission(estimator: EstimatorConfig | None = None):
     world = GridWorld.random(13, size=6, n_waypoints=3, n_obstacles=(4, 6))
     sim = fault_preset("none", base=noise_preset("realistic"))
     sim = SimConfig(**{**sim.__dict__, "gps": GpsConfig(noise_std=0.05, outages=((5.0, 25.0),))})
-    result = simulate(world, config=MissionConfig(sim=sim), seed=13, max_time=240.0)
+    navigator = replace(MissionConfig().navigator, estimator=estimator)
+    config = MissionConfig(sim=sim, navigator=navigator)
+    return simulate(world, config=config, seed=13, max_time=240.0)
+
+
+def test_a_gps_outage_is_driven_through_on_the_wheels_and_the_imu():
+    result = _outage_mission()
+    assert result.metrics.success and result.metrics.collisions == 0
+    assert not result.events_of(EventKind.LOCALIZATION_LOST)
+    t, std = result.log.t, result.log.position_std
+    assert std[(t > 6.0) & (t < 25.0)].max() > 1.2 * std[t < 5.0].max()  # grows without fixes
+
+
+def test_a_gps_outage_stops_the_robot_until_fixes_return():
+    # A filter that trusts its wheels less (5 % odometry noise, a 2 cm/sqrt(s) random walk)
+    # is lost within the outage: the robot stands still until the fixes return.
+    cautious = EstimatorConfig(gps_std=0.05, v_std_rel=0.05, w_std_rel=0.05, slip_std=0.02)
+    result = _outage_mission(cautious)
     assert result.metrics.success and result.metrics.collisions == 0
     (lost,) = result.events_of(EventKind.LOCALIZATION_LOST)
     assert 5.0 < lost.t < 25.0
@@ -350,3 +398,39 @@ def test_consistency_and_narrow_print_their_tables(capsys):
     assert main(["bench", "narrow", "--cells", "0.6", "1.0", "--seeds", "1"]) == 0
     out = capsys.readouterr().out
     assert "| 0.6 | refused |" in out and "| 1 | driven | 1/1 | 0 | 0 |" in out
+
+
+def _turning_drive(odometry_scale: float, odometry_noise: float, seed: int = 5):
+    """Ticks of a robot driving 0.5 m/s and turning 1 rad/s every other second: truth, readings."""
+    rng = np.random.default_rng(seed)
+    truth, rows = np.zeros(3), []
+    for k in range(1200):
+        v, w = 0.5, (1.0 if (k // 10) % 2 else 0.0)
+        m = truth[2] + 0.05 * w
+        truth = truth + [0.1 * v * math.cos(m), 0.1 * v * math.sin(m), 0.1 * w]
+        noise = 1 + odometry_noise * rng.normal(size=2)
+        odometry = (v * odometry_scale * noise[0], w * odometry_scale * noise[1])
+        gps = (truth[0] + 0.1 * rng.normal(), truth[1] + 0.1 * rng.normal())
+        rows.append((truth.copy(), odometry, gps, truth[2] + 0.02 * rng.normal()))
+    return rows
+
+
+def _nees_xy(cfg: EstimatorConfig, rows) -> tuple[float, PoseEstimator]:
+    est, nees = PoseEstimator((0.0, 0.0, 0.0), cfg), []
+    for truth, odometry, gps, yaw in rows:
+        est.step(gps, yaw, odometry, 0.1)
+        e = est.pose[:2] - truth[:2]
+        nees.append(float(e @ np.linalg.solve(est.cov[:2, :2], e)))
+    return float(np.mean(nees[200:])), est
+
+
+def test_slipping_wheels_checked_against_the_imu_widen_the_odometry_noise():
+    cfg = EstimatorConfig.from_noise(gps_std=0.1, imu_std=0.02)
+    exact, est = _nees_xy(cfg, _turning_drive(1.0, 0.0))
+    assert est.odometry_std_rel < 0.05  # next to nothing to widen: the IMU noise only
+    slipping = _turning_drive(1.1, 0.1)  # 10 % too much motion, 10 % noise per reading
+    honest, est = _nees_xy(cfg, slipping)
+    assert 0.15 < est.odometry_std_rel < 0.5  # matched to the second-long segments
+    blind, _ = _nees_xy(replace(cfg, slip_memory=0.0), slipping)  # the check off
+    assert honest < 0.6 * blind and honest < 4.0, (honest, blind)
+    assert exact < 3.0

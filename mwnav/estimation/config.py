@@ -61,6 +61,16 @@ class EstimatorConfig:
     max_rejections : int
         After this many consecutive gated-out readings of one sensor, the next one is accepted
         and the covariance inflated (see the module notes); >= 0 (0 accepts every reading).
+    gps_floor_std : float
+        Std (m) of an error common to every GPS reading, such as what is left of a bias that
+        was measured and subtracted: the x and y variances never fall below its square. 0 (the
+        default) for a GPS whose readings' errors are independent.
+    slip_memory : float
+        Seconds over which the odometry is checked against the IMU: the wheels' turn between
+        two yaw readings against the readings' difference. Their disagreement beyond the IMU's
+        own noise, per radian turned, estimates the odometry's actual relative error (slip, a
+        wrong wheel radius), used instead of ``v_std_rel`` and ``w_std_rel`` while larger;
+        0 turns the check off.
 
     Examples
     --------
@@ -77,11 +87,11 @@ class EstimatorConfig:
 
     gps_std: float = 0.05
     imu_std: float = 0.01
-    v_std_rel: float = 0.05
-    w_std_rel: float = 0.05
+    v_std_rel: float = 0.01
+    w_std_rel: float = 0.01
     v_std_min: float = 0.01
     w_std_min: float = 0.02
-    slip_std: float = 0.02
+    slip_std: float = 0.005
     yaw_slip_std: float = 0.01
     contact_slip_std: float = 0.15
     init_x_std: float = 0.1
@@ -89,6 +99,8 @@ class EstimatorConfig:
     init_yaw_std: float = 0.1
     gate_probability: float = 0.999
     max_rejections: int = 10
+    slip_memory: float = 30.0
+    gps_floor_std: float = 0.0
 
     def __post_init__(self) -> None:
         positive = ("gps_std", "imu_std", "init_x_std", "init_y_std", "init_yaw_std")

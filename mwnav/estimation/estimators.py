@@ -94,6 +94,10 @@ class FilterEstimator:
         GPS reading before the update (the navigator's bias check).
     log : callable, optional
         ``log(kind, cell, detail)``: where the rejected readings are reported.
+    gps_floor : callable, optional
+        ``gps_floor() -> float``: the std (m) of what a measured GPS bias leaves in every later
+        reading (the navigator's bias check); the filter's x and y variance never goes below
+        it, since that error is the same in every fix and no number of fixes averages it out.
     """
 
     def __init__(
@@ -104,12 +108,13 @@ class FilterEstimator:
         start_std: float | None = None,
         gps_check: GpsCheck | None = None,
         log: Log | None = None,
+        gps_floor: Callable[[], float] | None = None,
     ) -> None:
         self.config = EstimatorConfig() if config is None else config
         self.start = (float(start[0]), float(start[1]))
         self.start_std = start_std
         self.filter: PoseEstimator | None = None  # made at the first observation
-        self._gps_check, self._log = gps_check, log
+        self._gps_check, self._log, self._gps_floor = gps_check, log, gps_floor
         self._command = (0.0, 0.0)
 
     def commanded(self, command: Sequence[float]) -> None:
@@ -130,6 +135,9 @@ class FilterEstimator:
             gps, why = self._gps_check(gps, tuple(est.pose[:2]))
             if why is not None:
                 self._report(f"GPS {raw[0]:.2f}, {raw[1]:.2f}: {why}")
+            floor = 0.0 if self._gps_floor is None else float(self._gps_floor())
+            if floor > est.config.gps_floor_std:  # the filter learns of the bias's own error
+                est.config = replace(est.config, gps_floor_std=floor)
         if est.update_gps(gps) is False and gps is not None:
             self._report(f"GPS {gps[0]:.2f}, {gps[1]:.2f} gated")
         heading = None if yaw is None else yaw[0]
