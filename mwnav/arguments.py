@@ -317,23 +317,32 @@ def prepare_outputs(outputs: dict[str, Path | None], *, folders: Iterable[str] =
     """Create the folders of ``outputs`` (flag -> path) and check they can be written.
 
     ``folders`` names the flags whose path is itself a folder (``--out``). Raises
-    :class:`UsageError` naming the flag when a folder cannot be created or written.
+    :class:`UsageError` naming the flag, what failed (creating the folder, creating a file in
+    it, writing the file) and the operating system's reason.
+
+    Examples
+    --------
+    >>> prepare_outputs({"--out": Path("/proc/mwnav-out")}, folders=["--out"])
+    Traceback (most recent call last):
+    ...
+    mwnav.arguments.UsageError: --out '/proc/mwnav-out': cannot create the folder ...
     """
     folders = set(folders)
     for flag, path in outputs.items():
         if path is None:
             continue
         folder = path if flag in folders else path.parent
+        step = f"cannot create the folder {str(folder)!r}"
         try:
             folder.mkdir(parents=True, exist_ok=True)
+            step = f"cannot create a file in {str(folder)!r}"
             _probe(folder)
+            step = "cannot write the file"
             if path.exists() and not os.access(path, os.W_OK):
                 raise PermissionError(f"{path} is read-only")
         except OSError as err:
             reason = err.strerror or str(err)
-            raise UsageError(
-                f"{flag} {str(path)!r}: cannot write to {str(folder)!r}: {reason}"
-            ) from None
+            raise UsageError(f"{flag} {str(path)!r}: {step}: {reason}") from None
 
 
 @contextlib.contextmanager

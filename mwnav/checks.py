@@ -327,6 +327,8 @@ def _path(value: object, name: str) -> Path:
     """``value`` as a Path if it is one or a str whose every name the file system allows."""
     if not isinstance(value, str | os.PathLike):
         raise InvalidSetting(f"{name} must be a path (str or Path), got {shown(value)}")
+    if not os.fspath(value):  # Path("") is "." : an empty flag would write into the current folder
+        raise InvalidSetting(f"{name} '': an empty path; give a file or folder name".strip())
     path = Path(value).expanduser()
     if len(os.fsencode(str(path))) >= PATH_MAX:
         raise InvalidSetting(

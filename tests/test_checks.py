@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from fractions import Fraction
 from pathlib import Path
 
@@ -128,12 +129,35 @@ def test_paths_to_write(tmp_path):
         (lambda: checks.path_to_write(3, "--json"), "must be a path"),
         (lambda: checks.folder_to_write(a_file, "--out"), "is a file, not a folder"),
         (lambda: checks.folder_to_write(tmp_path / ("d" * 300), "--out"), "at most 255"),
+        (lambda: checks.folder_to_write("", "--out"), "--out '': an empty path"),
+        (lambda: checks.path_to_write("", "--json"), "--json '': an empty path"),
     ]
     for call, words in cases:
         with pytest.raises(InvalidSetting, match=words):
             call()
     assert checks.folder_to_write(tmp_path / "new", "--out") == tmp_path / "new"
     assert not (tmp_path / "new").exists()  # checking creates nothing
+
+
+def test_an_output_that_cannot_be_written_says_what_failed_and_why(tmp_path):
+    from mwnav.arguments import UsageError, prepare_outputs
+
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    (locked / "old.json").write_text("{}")
+    locked.chmod(0o500)  # files in it can be neither created nor replaced
+    try:
+        cases = [
+            ({"--out": Path("/proc/mwnav-x")}, "cannot create the folder '/proc/mwnav-x': No such"),
+            ({"--png": Path("/proc/x.png")}, "cannot create a file in '/proc': No such"),
+        ]
+        if os.geteuid() != 0:  # root writes anywhere
+            cases.append(({"--json": locked / "x.json"}, "cannot create a file in .*Permission"))
+        for outputs, words in cases:
+            with pytest.raises(UsageError, match=words):
+                prepare_outputs(outputs, folders=["--out"])
+    finally:
+        locked.chmod(0o700)
 
 
 def _settings():

@@ -31,12 +31,14 @@ import sys
 import time
 from collections.abc import Sequence
 
+from mwnav.arguments import prepare_outputs
 from mwnav.benchmarks.judge import ending, false_reaches
 from mwnav.benchmarks.soak_cli import FIRST_SEED, build_parser
 from mwnav.benchmarks.soak_report import is_clean, markdown, replay_command, summarize
 from mwnav.experiments.command import record_run, runs_log
 from mwnav.experiments.report import write_csv, write_text
 from mwnav.experiments.runner import RunTask, Scalar, run_tasks
+from mwnav.experiments.tasks_csv import refuse_directory
 from mwnav.sim.noise import NOISE_PRESETS
 
 __all__ = [
@@ -190,6 +192,10 @@ def main(argv: list[str] | None = None) -> int:
     """Run ``mwnav bench soak``; exit code 0 if every mission was a clean success, else 1."""
     p = build_parser()
     args = p.parse_args(argv)
+    prepare_outputs({"--out": args.out}, folders=["--out"])
+    runs_log(args.out)  # every file the soak writes is checked before any mission runs
+    refuse_directory(args.out / "soak.csv", "the soak's table")
+    refuse_directory(args.out / "soak.md", "the soak's report")
 
     import mwnav
 
@@ -202,7 +208,6 @@ def main(argv: list[str] | None = None) -> int:
     tasks = soak_tasks(
         seeds, noises, solver=args.solver, timeout=args.timeout, world=world, faults=faults
     )
-    runs_log(args.out)
     report = run_tasks(
         tasks, run_mission, args.out / "tasks.csv", jobs=args.jobs, scheduler=args.scheduler,
         desc="soak", settings={"world": _WORLDS[world]},  # the shape a world_kind names
@@ -217,7 +222,7 @@ def main(argv: list[str] | None = None) -> int:
     command = "mwnav bench soak " + " ".join(sys.argv[1:] if argv is None else argv)
     record_run(args.out, command, report, wall)
     print(
-        f"{report.computed} missions run, {report.skipped} resumed from {report.store}; "
+        f"{report.computed} missions run, {report.skipped} resumed from {report.resumed_from}; "
         f"wall time {wall:.1f} s"
     )
     return 0 if all(map(is_clean, report.rows)) else 1

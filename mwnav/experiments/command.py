@@ -35,6 +35,7 @@ from mwnav.arguments import (
 from mwnav.experiments.costs import COSTS
 from mwnav.experiments.report import write_csv, write_text
 from mwnav.experiments.runner import RunReport, RunTask, Scalar, run_tasks
+from mwnav.experiments.tasks_csv import refuse_directory
 
 __all__ = [
     "GAMMAS",
@@ -209,6 +210,8 @@ def run_experiment(
     tic = time.perf_counter()
     out = Path(args.out)
     runs_log(out)
+    for suffix, what in ((".csv", "a results table"), (".md", "a report"), (".png", "a figure")):
+        refuse_directory(out / f"{name}{suffix}", what)  # found before any task runs
     report = run_tasks(
         tasks,
         run_task,
@@ -228,7 +231,7 @@ def run_experiment(
     command = f"mwnav {name} " + " ".join(sys.argv[1:] if argv is None else argv)
     record_run(out, command, report, wall)
     print(
-        f"{report.computed} {unit} run, {report.skipped} resumed from {report.store}; "
+        f"{report.computed} {unit} run, {report.skipped} resumed from {report.resumed_from}; "
         f"wall time {wall:.1f} s"
     )
     return 0

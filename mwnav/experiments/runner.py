@@ -162,6 +162,9 @@ class RunReport:
         The columns of the rows.
     store : Path
         The results store (``path`` with the suffix ``.sqlite``).
+    resumed_from : str
+        Where the skipped tasks' records were found: the store, or the files a damaged or new
+        store took them from (:meth:`~mwnav.experiments.store.ResultsStore.found_in`).
     """
 
     rows: list[dict[str, Scalar]]
@@ -171,6 +174,7 @@ class RunReport:
     path: Path
     columns: list[str] = field(default_factory=list)
     store: Path | None = None
+    resumed_from: str = ""
 
 
 def quiet() -> bool:
@@ -284,6 +288,7 @@ def run_tasks(
     ) as store:
         done = store.records()
         todo = [t for t in tasks if t.key not in done]
+        resumed_from = store.found_in(t.key for t in tasks if t.key in done)
         if store.stale:
             print(
                 f"note: {store.stale} records in {store.path} were computed under other "
@@ -302,6 +307,7 @@ def run_tasks(
         path=path,
         columns=columns,
         store=store.path,
+        resumed_from=resumed_from,
     )
 
 

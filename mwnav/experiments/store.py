@@ -17,6 +17,12 @@ What a damaged folder gives:
   table is moved aside to ``tasks.sqlite.damaged``; the records still readable in it and the
   rows of the last ``tasks.csv`` export are kept, the rest is recomputed, and one warning line
   names the file;
+- records that SQLite reads but that are not what a task writes (a row that is not JSON, not
+  an object of scalars, without the store's columns, or whose key its task columns do not
+  give) are dropped and recomputed, with one warning line; the file as found is copied to
+  ``tasks.sqlite.damaged`` first;
+- an empty ``tasks.sqlite`` (a run killed while it created the file, or a truncation) beside a
+  ``tasks.csv`` takes the export's rows, with one warning line;
 - a ``tasks.csv`` imported into a new store (the results committed before the store existed)
   loses only its damaged lines (:func:`~mwnav.experiments.tasks_csv.read_export` says which);
   the file as found is kept as ``tasks.csv.damaged``;
@@ -33,6 +39,7 @@ import shutil
 import sqlite3
 import sys
 import tempfile
+from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -140,22 +147,25 @@ class ResultsStore:
         self._key_of = key_of
         self._export = Path(export) if export is not None else None
         refuse_directory(self.path, "a results store")
+        refuse_directory(self.path.with_name(self.path.name + ".damaged"), "a results store")
         if self._export is not None:
             refuse_directory(self._export, "a results table")
+            refuse_directory(self._export.with_name(self._export.name + ".damaged"), "a table")
         self._db: sqlite3.Connection | None = None
+        self._found_in: dict[str, Path] = {}  # keys not found in self.path: where they were
+        existed = self.path.exists()
         try:
-            self._db = self._connect(self.path)
-            found = self._check()
-        except _Damaged as err:
-            self._recover(str(err))
-        else:
-            if found is None:
-                header, records = self._import_export()
-                self._create(records, columns=header)
-        try:
-            self._check_task_columns()
-            self.columns: list[str] | None = self._meta("columns")
-            self._stored = self._load()
+            try:
+                self._db = self._connect(self.path)
+                if self._check() is None:
+                    self._new(empty=existed)
+                self._check_task_columns()
+                self.columns: list[str] | None = self._meta("columns")
+                self._stored = self._load()
+            except _Damaged as err:
+                self._recover(str(err))
+                self.columns = self._meta("columns")
+                self._stored = self._load()
         except BaseException:
             self.close()
             raise
@@ -212,6 +222,18 @@ class ResultsStore:
                 [(key, s, json.dumps(row)) for key, s, row in records],
             )
 
+    def _new(self, *, empty: bool) -> None:
+        """A new store holding the export's rows; ``empty``: the file was there, with no tables."""
+        header, records = self._import_export()
+        self._create(records, columns=header)
+        self._found_in = {key: self._export for key, _, _ in records}
+        if empty and self._export is not None and self._export.exists():
+            _warn(
+                f"{self.path} was empty (a run killed while creating it, or damage): took "
+                f"{_count(len(records), 'record')} from {self._export.name}, the rest is "
+                "recomputed"
+            )
+
     def _import_export(
         self, *, quiet: bool = False
     ) -> tuple[list[str] | None, list[tuple[str, str, dict]]]:
@@ -226,9 +248,9 @@ class ResultsStore:
             shutil.copyfile(self._export, damaged)
             more = f" and {len(problems) - 1} more" if len(problems) > 1 else ""
             _warn(
-                f"{self._export}: {len(problems)} damaged lines dropped ({problems[0]}{more}); "
-                f"kept {len(rows)} rows, the rest is recomputed; the file as found is in "
-                f"{damaged.name}"
+                f"{self._export}: {_count(len(problems), 'damaged line')} dropped "
+                f"({problems[0]}{more}); kept {_count(len(rows), 'row')}, the rest is "
+                f"recomputed; the file as found is in {damaged.name}"
             )
         return header, [(key, self.settings, row) for key, row in rows.items()]
 
@@ -249,16 +271,18 @@ class ResultsStore:
             header, imported = self._import_export(quiet=True)
         except StoreError:  # the export is damaged too: keep what the store held
             header, imported = None, []
-        merged = {key: (key, s, row) for key, s, row in imported}
-        merged.update({key: (key, s, row) for key, (s, row) in saved.items()})
         if header is None and saved:
             header = list(next(iter(saved.values()))[1])
+        saved = {k: (s, row) for k, (s, row) in saved.items() if list(row) == header}
+        merged = {key: (key, s, row) for key, s, row in imported}
+        merged.update({key: (key, s, row) for key, (s, row) in saved.items()})
         self._create(merged.values(), columns=header)
+        self._found_in = {key: aside if key in saved else self._export for key in merged}
         export = self._export.name if self._export else "the export"
         _warn(
-            f"{self.path} is damaged ({' '.join(reason.split())}): kept {len(merged)} intact "
-            f"records ({len(saved)} from it, the others from {export}), the rest is "
-            f"recomputed; the file as found is in {aside.name}"
+            f"{self.path} is damaged ({' '.join(reason.split())}): kept "
+            f"{_count(len(merged), 'intact record')} ({len(saved)} from it, the others from "
+            f"{export}), the rest is recomputed; the file as found is in {aside.name}"
         )
 
     def _salvage(self, damaged: Path) -> dict[str, tuple[str, dict]]:
@@ -278,13 +302,28 @@ class ResultsStore:
             finally:
                 db.close()
         for key, s, text in rows:
-            try:
-                row = json.loads(text)
-                if isinstance(row, dict) and self._key_of(row) == key == row.get("key"):
-                    saved[key] = (s, row)
-            except (ValueError, TypeError, KeyError):
-                continue
+            row, _ = self._intact(key, text, columns=None)
+            if row is not None and isinstance(s, str):
+                saved[key] = (s, row)
         return saved
+
+    def _intact(self, key: str, text: Any, *, columns: list[str] | None) -> tuple[dict | None, str]:
+        """The row a stored record holds, or None and why it is not one that a task writes."""
+        try:
+            row = json.loads(text)
+        except (TypeError, ValueError):
+            return None, "not JSON"
+        if not isinstance(row, dict) or not all(
+            v is None or isinstance(v, _PLAIN) for v in row.values()
+        ):
+            return None, "not a row of scalars"
+        if columns is not None and list(row) != columns:
+            return None, "not the store's columns"
+        try:
+            good = row.get("key") == key == self._key_of(row)
+        except (ValueError, TypeError, KeyError, AttributeError):
+            good = False
+        return (row, "") if good else (None, "its key does not match its task columns")
 
     def _check_task_columns(self) -> None:
         found = self._meta("task_columns")
@@ -300,13 +339,50 @@ class ResultsStore:
         return json.loads(row[0]) if row else None
 
     def _load(self) -> dict[str, tuple[str, dict]]:
+        """The records; those that are not rows a task writes are dropped (one warning)."""
         try:
-            rows = self._db.execute("SELECT key, settings, row FROM records")
-            return {key: (s, json.loads(text)) for key, s, text in rows}
-        except (sqlite3.DatabaseError, ValueError) as err:
+            rows = self._db.execute("SELECT key, settings, row FROM records").fetchall()
+        except sqlite3.OperationalError as err:
+            raise _unusable(self.path, err) from None
+        except sqlite3.DatabaseError as err:
+            raise _Damaged(str(err)) from None
+        stored, bad = {}, {}
+        for key, s, text in rows:
+            row, why = self._intact(key, text, columns=self.columns)
+            if row is None or not isinstance(s, str):
+                bad[key] = why or "its settings hash is not text"
+            else:
+                stored[key] = (s, row)
+        if bad:
+            self._drop(bad, kept=len(stored))
+        return stored
+
+    def _drop(self, bad: dict[str, str], *, kept: int) -> None:
+        """Delete the damaged records, after a copy of the file as found; one warning."""
+        aside = self.path.with_name(self.path.name + ".damaged")
+        try:
+            for suffix in ("", "-wal", "-shm"):
+                Path(f"{aside}{suffix}").unlink(missing_ok=True)
+            copy = sqlite3.connect(aside)
+        except (OSError, sqlite3.Error) as err:
             raise StoreError(
-                f"{self.path} became unreadable ({err}): run the command again to recover it"
+                f"{aside}: cannot write it ({err}): free space or use another --out"
             ) from None
+        try:
+            self._db.backup(copy)
+        except sqlite3.Error as err:
+            raise _unusable(aside, err) from None
+        finally:
+            copy.close()
+        with self._transaction():
+            self._db.executemany("DELETE FROM records WHERE key = ?", [(k,) for k in bad])
+        key, why = next(iter(bad.items()))
+        more = f" and {len(bad) - 1} more" if len(bad) > 1 else ""
+        _warn(
+            f"{self.path}: {_count(len(bad), 'damaged record')} dropped ({key}: {why}{more}); "
+            f"kept {_count(kept, 'record')}, the rest is recomputed; the file as found is in "
+            f"{aside.name}"
+        )
 
     @contextmanager
     def _transaction(self) -> Iterator[None]:
@@ -327,6 +403,31 @@ class ResultsStore:
     def records(self) -> dict[str, dict]:
         """Rows by key of the records computed under this store's settings."""
         return {key: row for key, (s, row) in self._stored.items() if s == self.settings}
+
+    def found_in(self, keys: Iterable[str]) -> str:
+        """Where the records of ``keys`` were when the store opened: the store, or the files a
+        damaged or new store took them from (with counts when there are several).
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> from pathlib import Path
+        >>> from mwnav.experiments.store import ResultsStore
+        >>> d = Path(tempfile.mkdtemp())
+        >>> _ = (d / "tasks.csv").write_text("key,x\\na,1\\nb,2\\n")
+        >>> opts = dict(task_columns=["key"], settings={}, key_of=lambda r: r["key"])
+        >>> with ResultsStore(d / "tasks.sqlite", export=d / "tasks.csv", **opts) as store:
+        ...     store.put("c", {"key": "c", "x": 3})
+        ...     store.found_in(["a", "b"]) == str(d / "tasks.csv")
+        True
+        >>> with ResultsStore(d / "tasks.sqlite", export=d / "tasks.csv", **opts) as store:
+        ...     store.found_in(["a", "b", "c"]) == str(d / "tasks.sqlite")
+        True
+        """
+        counts = Counter(self._found_in.get(key, self.path) for key in keys)
+        if len(counts) <= 1:
+            return str(next(iter(counts), self.path))
+        return " and ".join(f"{path} ({n})" for path, n in counts.most_common())
 
     def put(self, key: str, row: Mapping[str, Any]) -> None:
         """Store one record in its own transaction (replacing any record of the same key)."""
@@ -364,7 +465,8 @@ class ResultsStore:
 
     def close(self) -> None:
         """Close the database (the write-ahead log is folded back into the file)."""
-        self._db.close()
+        if self._db is not None:
+            self._db.close()
 
     def __enter__(self) -> ResultsStore:
         return self
@@ -379,6 +481,11 @@ def _unusable(path: Path, err: sqlite3.Error) -> StoreError:
         f"{path}: cannot use it ({err}): free space, make it writable, stop the other run "
         "writing it, or use another --out"
     )
+
+
+def _count(n: int, thing: str) -> str:
+    """``1 record``, ``2 records``."""
+    return f"{n} {thing}" if n == 1 else f"{n} {thing}s"
 
 
 def _warn(message: str) -> None:
