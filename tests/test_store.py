@@ -151,8 +151,76 @@ def test_a_damaged_store_is_recovered_or_named_never_exit_3(damage, clean, tmp_p
         assert _records(out) == (N_SMALL, N_SMALL)
         assert _rows(out / "tasks.csv") == _rows(clean / "tasks.csv")
         assert (out / "tasks.sqlite.damaged").exists()
+        assert f"resumed from {out / 'tasks.sqlite'};" not in text  # they came from elsewhere
         code, text, err = _rerun(out, capsys)  # recovered for good: a quiet resume
         assert (code, err) == (0, "") and f"0 tasks run, {N_SMALL} resumed" in text
+
+
+@pytest.mark.parametrize(
+    ("row", "where", "dropped"),
+    [
+        ("'[1,2]'", "", N_SMALL),  # JSON, not an object
+        ("'{}'", "", N_SMALL),  # an object without the task's fields
+        ("'{not json'", "WHERE rowid = 3", 1),
+        ("5", "WHERE rowid = 1", 1),  # not text
+        ("json_set(row, '$.tour_cost', json('[1]'))", "WHERE rowid = 2", 1),  # not a scalar
+        ("json_remove(row, '$.tour_cost')", "WHERE rowid = 2", 1),  # a column missing
+        ("json_set(row, '$.world_seed', 999)", "WHERE rowid = 4", 1),  # key and columns differ
+    ],
+)
+def test_records_that_are_not_rows_of_a_task_are_dropped_and_recomputed(
+    row, where, dropped, clean, tmp_path, capsys
+):
+    out = _copy(clean, tmp_path)
+    with sqlite3.connect(out / "tasks.sqlite") as db:
+        db.execute(f"UPDATE records SET row = {row} {where}")
+    code, text, err = _rerun(out, capsys)
+    assert code == 0, err
+    (line,) = err.strip().splitlines()
+    assert line.startswith(f"warning: {out / 'tasks.sqlite'}: {dropped} damaged record")
+    assert ("records dropped" in line) == (dropped > 1)
+    assert f"{dropped} tasks run, {N_SMALL - dropped} resumed" in text
+    assert _records(out) == (N_SMALL, N_SMALL)
+    assert _rows(out / "tasks.csv") == _rows(clean / "tasks.csv")
+    with sqlite3.connect(out / "tasks.sqlite.damaged") as db:  # the file as found
+        assert db.execute(f"SELECT count(*) FROM records {where}").fetchone()[0] == dropped
+    code, text, err = _rerun(out, capsys)
+    assert (code, err) == (0, "") and f"0 tasks run, {N_SMALL} resumed" in text
+
+
+def test_an_empty_store_takes_the_export_and_says_so(clean, tmp_path, capsys):
+    out = _copy(clean, tmp_path)
+    (out / "tasks.sqlite").write_bytes(b"")
+    code, text, err = _rerun(out, capsys)
+    assert code == 0
+    (line,) = err.strip().splitlines()
+    assert line.startswith(f"warning: {out / 'tasks.sqlite'} was empty")
+    assert f"took {N_SMALL} records from tasks.csv" in line
+    assert f"0 tasks run, {N_SMALL} resumed from {out / 'tasks.csv'};" in text
+    code, text, err = _rerun(out, capsys)
+    assert err == "" and f"{N_SMALL} resumed from {out / 'tasks.sqlite'};" in text
+
+
+@pytest.mark.parametrize("name", ["table2.csv", "table2.md", "table2.png"])
+def test_a_directory_in_place_of_an_export_is_named_before_any_work(name, clean, tmp_path, capsys):
+    out = _copy(clean, tmp_path)
+    (out / name).unlink()
+    (out / name).mkdir()
+    (out / "tasks.sqlite").unlink()  # so that a task would run if the check came late
+    code, text, err = _rerun(out, capsys)
+    assert code == 2 and "tasks run" not in text
+    (line,) = err.strip().splitlines()
+    assert f"{out / name} is a directory" in line
+
+
+@pytest.mark.parametrize("name", ["soak.csv", "soak.md"])
+def test_a_directory_in_place_of_a_soak_output_is_named_before_any_work(name, tmp_path, capsys):
+    (tmp_path / name).mkdir()
+    code = cli_main(["bench", "soak", "--worlds", "1", "--noise", "none", "--out", str(tmp_path)])
+    text, err = capsys.readouterr()
+    assert code == 2 and "missions run" not in text and not (tmp_path / "tasks.sqlite").exists()
+    (line,) = err.strip().splitlines()
+    assert f"{tmp_path / name} is a directory" in line
 
 
 def test_records_of_a_damaged_store_are_kept_when_the_export_is_gone(clean, tmp_path, capsys):
@@ -272,7 +340,9 @@ def test_a_damaged_tasks_csv_is_recovered_or_named_never_exit_3(damage, clean, t
         assert code == 2 and "header" in line
         return
     assert code == 0 and line.startswith("warning:"), err
+    assert (f"{LEGACY[damage]} damaged line dropped" in line) == (LEGACY[damage] == 1)
     assert f"{LEGACY[damage]} tasks run, {N_SMALL - LEGACY[damage]} resumed" in text
+    assert f"resumed from {out / 'tasks.csv'};" in text
     assert (out / "tasks.csv.damaged").read_bytes() == damaged
     assert _rows(out / "tasks.csv") == _rows(clean / "tasks.csv")
     assert _records(out) == (N_SMALL, N_SMALL)
