@@ -3,15 +3,60 @@
 Two steps get back the records before the damage: :func:`copy_with_true_size` copies the file
 with the page count its length gives (SQLite trusts the header's count and calls a truncated
 file malformed as a whole), and :func:`readable_rows` scans the ``records`` table, then asks
-for each rowid past the point where the scan broke off.
+for each rowid past the point where the scan broke off. :func:`intact_row` says which of the
+records read are rows a task writes, in a sound store as in a damaged one.
 """
 
 from __future__ import annotations
 
+import json
 import sqlite3
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
-__all__ = ["copy_with_true_size", "readable_rows"]
+__all__ = ["copy_with_true_size", "intact_row", "readable_rows"]
+
+
+def intact_row(
+    key: str,
+    text: Any,
+    *,
+    key_of: Callable[[dict], str],
+    columns: Sequence[str] | None = None,
+) -> tuple[dict | None, str]:
+    """The row a stored record holds, or None and why it is not a row that a task writes.
+
+    A task's row is a JSON object of scalars (or nulls), with the store's ``columns`` in their
+    order when given, whose ``key`` is the record's and the one its task columns give
+    (``key_of(row)``).
+
+    Examples
+    --------
+    >>> from mwnav.experiments.salvage import intact_row
+    >>> key_of = lambda row: f"t{row['n']}"
+    >>> intact_row("t1", '{"key": "t1", "n": 1}', key_of=key_of)
+    ({'key': 't1', 'n': 1}, '')
+    >>> intact_row("t1", "[1, 2]", key_of=key_of), intact_row("t1", "{}", key_of=key_of)
+    ((None, 'not a row of scalars'), (None, 'its key does not match its task columns'))
+    >>> intact_row("t1", '{"key": "t1", "n": 1}', key_of=key_of, columns=["key", "n", "x"])
+    (None, "not the store's columns")
+    """
+    try:
+        row = json.loads(text)
+    except (TypeError, ValueError):
+        return None, "not JSON"
+    if not isinstance(row, dict) or not all(
+        v is None or isinstance(v, bool | int | float | str) for v in row.values()
+    ):
+        return None, "not a row of scalars"
+    if columns is not None and list(row) != list(columns):
+        return None, "not the store's columns"
+    try:
+        good = row.get("key") == key == key_of(row)
+    except (ValueError, TypeError, KeyError, AttributeError):
+        good = False
+    return (row, "") if good else (None, "its key does not match its task columns")
 
 
 def copy_with_true_size(source: Path, target: Path) -> None:

@@ -46,7 +46,7 @@ from pathlib import Path
 from typing import Any
 
 from mwnav.experiments.report import atomic_path
-from mwnav.experiments.salvage import copy_with_true_size, readable_rows
+from mwnav.experiments.salvage import copy_with_true_size, intact_row, readable_rows
 from mwnav.experiments.tasks_csv import (
     ResultsMismatch,
     StoreError,
@@ -302,28 +302,10 @@ class ResultsStore:
             finally:
                 db.close()
         for key, s, text in rows:
-            row, _ = self._intact(key, text, columns=None)
+            row, _ = intact_row(key, text, key_of=self._key_of)
             if row is not None and isinstance(s, str):
                 saved[key] = (s, row)
         return saved
-
-    def _intact(self, key: str, text: Any, *, columns: list[str] | None) -> tuple[dict | None, str]:
-        """The row a stored record holds, or None and why it is not one that a task writes."""
-        try:
-            row = json.loads(text)
-        except (TypeError, ValueError):
-            return None, "not JSON"
-        if not isinstance(row, dict) or not all(
-            v is None or isinstance(v, _PLAIN) for v in row.values()
-        ):
-            return None, "not a row of scalars"
-        if columns is not None and list(row) != columns:
-            return None, "not the store's columns"
-        try:
-            good = row.get("key") == key == self._key_of(row)
-        except (ValueError, TypeError, KeyError, AttributeError):
-            good = False
-        return (row, "") if good else (None, "its key does not match its task columns")
 
     def _check_task_columns(self) -> None:
         found = self._meta("task_columns")
@@ -348,7 +330,7 @@ class ResultsStore:
             raise _Damaged(str(err)) from None
         stored, bad = {}, {}
         for key, s, text in rows:
-            row, why = self._intact(key, text, columns=self.columns)
+            row, why = intact_row(key, text, key_of=self._key_of, columns=self.columns)
             if row is None or not isinstance(s, str):
                 bad[key] = why or "its settings hash is not text"
             else:
