@@ -45,9 +45,28 @@ array([0.5, 0. , 0. ])
 0.54
 """
 
-from mwnav.estimation.config import EstimatorConfig, SensorCounts, Status
-from mwnav.estimation.ekf import PoseEstimator, odometry_or_command, position_std
-from mwnav.estimation.estimators import FilterEstimator, PassThrough
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+# Where each name lives: imported on first use (module ``__getattr__``), so that a light
+# module of the package (read by ``mwnav --help`` or a usage check) does not load the rest.
+_WHERE = {
+    "EstimatorConfig": "config",
+    "SensorCounts": "config",
+    "Status": "config",
+    "PoseEstimator": "ekf",
+    "odometry_or_command": "ekf",
+    "position_std": "ekf",
+    "FilterEstimator": "estimators",
+    "PassThrough": "estimators",
+}
+
+if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
+    from mwnav.estimation.config import EstimatorConfig, SensorCounts, Status
+    from mwnav.estimation.ekf import PoseEstimator, odometry_or_command, position_std
+    from mwnav.estimation.estimators import FilterEstimator, PassThrough
 
 __all__ = [
     "EstimatorConfig",
@@ -59,3 +78,22 @@ __all__ = [
     "odometry_or_command",
     "position_std",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """Import a re-exported name, or a submodule, on first use."""
+    if name in _WHERE:
+        value = getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+    else:
+        try:
+            value = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as err:
+            if err.name != f"{__name__}.{name}":
+                raise  # a missing dependency of a real submodule: say so
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    globals()[name] = value  # cached: the next lookup does not come here
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

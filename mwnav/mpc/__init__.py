@@ -13,10 +13,31 @@ Examples
 5
 """
 
-from mwnav.mpc.casadi_tools import Buffered, compile_cached, merge_options
-from mwnav.mpc.config import SHOOTINGS, SOLVERS, MPCConfig, MPCSolution
-from mwnav.mpc.controller import MPC
-from mwnav.mpc.rti import RTI_DEFAULTS, RealTimeIteration
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+# Where each name lives: imported on first use (module ``__getattr__``), so that a light
+# module of the package (read by ``mwnav --help`` or a usage check) does not load the rest.
+_WHERE = {
+    "Buffered": "casadi_tools",
+    "compile_cached": "casadi_tools",
+    "merge_options": "casadi_tools",
+    "SHOOTINGS": "config",
+    "SOLVERS": "config",
+    "MPCConfig": "config",
+    "MPCSolution": "config",
+    "MPC": "controller",
+    "RTI_DEFAULTS": "rti",
+    "RealTimeIteration": "rti",
+}
+
+if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
+    from mwnav.mpc.casadi_tools import Buffered, compile_cached, merge_options
+    from mwnav.mpc.config import SHOOTINGS, SOLVERS, MPCConfig, MPCSolution
+    from mwnav.mpc.controller import MPC
+    from mwnav.mpc.rti import RTI_DEFAULTS, RealTimeIteration
 
 __all__ = [
     "MPC",
@@ -30,3 +51,22 @@ __all__ = [
     "compile_cached",
     "merge_options",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """Import a re-exported name, or a submodule, on first use."""
+    if name in _WHERE:
+        value = getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+    else:
+        try:
+            value = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as err:
+            if err.name != f"{__name__}.{name}":
+                raise  # a missing dependency of a real submodule: say so
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    globals()[name] = value  # cached: the next lookup does not come here
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

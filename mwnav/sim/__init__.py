@@ -14,12 +14,36 @@ Only this subpackage reads a world's obstacles; the navigator sees :class:`Obser
 
 from __future__ import annotations
 
-from mwnav.sim.config import SimConfig
-from mwnav.sim.faults import FAULT_PRESETS, fault_preset
-from mwnav.sim.lidar import LidarConfig, LidarScan, cast_boxes, cast_pymunk
-from mwnav.sim.noise import NOISE_PRESETS, noise_preset
-from mwnav.sim.physics import Contact, Simulator
-from mwnav.sim.sensors import GpsConfig, ImuConfig, Observation, OdometryConfig
+import importlib
+from typing import TYPE_CHECKING
+
+# Where each name lives: imported on first use (module ``__getattr__``), so that a light
+# module of the package (read by ``mwnav --help`` or a usage check) does not load the rest.
+_WHERE = {
+    "SimConfig": "config",
+    "FAULT_PRESETS": "faults",
+    "fault_preset": "faults",
+    "LidarConfig": "lidar",
+    "LidarScan": "lidar",
+    "cast_boxes": "lidar",
+    "cast_pymunk": "lidar",
+    "NOISE_PRESETS": "noise",
+    "noise_preset": "noise",
+    "Contact": "physics",
+    "Simulator": "physics",
+    "GpsConfig": "sensors",
+    "ImuConfig": "sensors",
+    "Observation": "sensors",
+    "OdometryConfig": "sensors",
+}
+
+if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
+    from mwnav.sim.config import SimConfig
+    from mwnav.sim.faults import FAULT_PRESETS, fault_preset
+    from mwnav.sim.lidar import LidarConfig, LidarScan, cast_boxes, cast_pymunk
+    from mwnav.sim.noise import NOISE_PRESETS, noise_preset
+    from mwnav.sim.physics import Contact, Simulator
+    from mwnav.sim.sensors import GpsConfig, ImuConfig, Observation, OdometryConfig
 
 __all__ = [
     "FAULT_PRESETS",
@@ -38,3 +62,22 @@ __all__ = [
     "fault_preset",
     "noise_preset",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """Import a re-exported name, or a submodule, on first use."""
+    if name in _WHERE:
+        value = getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+    else:
+        try:
+            value = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as err:
+            if err.name != f"{__name__}.{name}":
+                raise  # a missing dependency of a real submodule: say so
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    globals()[name] = value  # cached: the next lookup does not come here
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -36,8 +36,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
-from mwnav.sim.config import SimConfig
+if TYPE_CHECKING:  # the names are read by `mwnav --help`: no simulator (pymunk) for them
+    from mwnav.sim.config import SimConfig
 
 __all__ = ["FAULT_PRESETS", "fault_preset"]
 
@@ -98,6 +100,8 @@ def fault_preset(name: str, *, base: SimConfig | None = None) -> SimConfig:
     if not isinstance(name, str) or name not in _FAULTS:
         choices = ", ".join(repr(n) for n in FAULT_PRESETS)
         raise ValueError(f"unknown fault {name!r}: choose one of {choices}")
+    from mwnav.sim.config import SimConfig
+
     if base is None:
         base = SimConfig()
     elif not isinstance(base, SimConfig):

@@ -27,9 +27,10 @@ Examples
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
-from mwnav.sim.config import SimConfig
+if TYPE_CHECKING:  # the names are read by `mwnav --help`: no simulator (pymunk) for them
+    from mwnav.sim.config import SimConfig
 
 __all__ = ["NOISE_PRESETS", "noise_preset"]
 
@@ -90,6 +91,8 @@ def noise_preset(name: str, *, base: SimConfig | None = None) -> SimConfig:
     if not isinstance(name, str) or name not in _LEVELS:
         choices = ", ".join(repr(n) for n in NOISE_PRESETS)
         raise ValueError(f"unknown noise preset {name!r}: choose one of {choices}")
+    from mwnav.sim.config import SimConfig
+
     if base is None:
         base = SimConfig()
     elif not isinstance(base, SimConfig):

@@ -4,20 +4,43 @@
 the safe reading of world files, :mod:`~mwnav.world.generate` the paper's random layouts.
 """
 
-from mwnav.world.grid import (
-    CELL_SIZE_RANGE,
-    MAX_LISTED,
-    MAX_SIZE,
-    Cell,
-    GridWorld,
-    InvalidWorld,
-    Task,
-    cell_center,
-    cell_of,
-    check_fits,
-    check_seed,
-    min_cell_size,
-)
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+# Where each name lives: imported on first use (module ``__getattr__``), so that a light
+# module of the package (read by ``mwnav --help`` or a usage check) does not load the rest.
+_WHERE = {
+    "CELL_SIZE_RANGE": "grid",
+    "MAX_LISTED": "grid",
+    "MAX_SIZE": "grid",
+    "Cell": "grid",
+    "GridWorld": "grid",
+    "InvalidWorld": "grid",
+    "Task": "grid",
+    "cell_center": "grid",
+    "cell_of": "grid",
+    "check_fits": "grid",
+    "check_seed": "grid",
+    "min_cell_size": "grid",
+}
+
+if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
+    from mwnav.world.grid import (
+        CELL_SIZE_RANGE,
+        MAX_LISTED,
+        MAX_SIZE,
+        Cell,
+        GridWorld,
+        InvalidWorld,
+        Task,
+        cell_center,
+        cell_of,
+        check_fits,
+        check_seed,
+        min_cell_size,
+    )
 
 __all__ = [
     "CELL_SIZE_RANGE",
@@ -33,3 +56,22 @@ __all__ = [
     "check_seed",
     "min_cell_size",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """Import a re-exported name, or a submodule, on first use."""
+    if name in _WHERE:
+        value = getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+    else:
+        try:
+            value = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as err:
+            if err.name != f"{__name__}.{name}":
+                raise  # a missing dependency of a real submodule: say so
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    globals()[name] = value  # cached: the next lookup does not come here
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
