@@ -37,6 +37,7 @@ import contextlib
 import functools
 import importlib
 import os
+import re
 import sys
 import tempfile
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -85,6 +86,9 @@ MAX_JOBS = 4 * (os.cpu_count() or 1)
 MAX_MISSION_TIME = 3600.0  # simulated seconds: ~24 000 ticks of records; a paper mission ~60 s
 
 
+_NUMBER = re.compile(r"^-\d+$|^-\d*\.\d+$")  # what argparse takes for a negative number
+
+
 class UsageError(ValueError):
     """Bad command-line input found after parsing; ``mwnav`` prints it as one line, exit code 2."""
 
@@ -108,9 +112,50 @@ class Parser(argparse.ArgumentParser):
     ...     Parser(prog="mwnav demo").parse_args(["--nope"])
     >>> err.getvalue()
     'mwnav demo: error: unrecognized arguments: --nope (see mwnav demo --help)\\n'
+    >>> p = Parser(prog="mwnav demo")
+    >>> _ = p.add_argument("path")
+    >>> err = io.StringIO()
+    >>> with contextlib.redirect_stderr(err), contextlib.suppress(SystemExit):
+    ...     p.parse_args(["--nope"])  # the unknown flag is named, not the missing path
+    >>> err.getvalue()
+    'mwnav demo: error: unrecognized arguments: --nope (see mwnav demo --help)\\n'
     """
 
-    error = _one_line_error
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        # Kept for error(): a missing positional is reported only when no flag is unknown.
+        self.parsing = list(sys.argv[1:] if args is None else args)
+        return super().parse_known_args(args, namespace)
+
+    def unknown_flags(self, args: Sequence[str]) -> list[str]:
+        """The words of ``args`` that look like a flag this parser does not know (before ``--``).
+
+        Examples
+        --------
+        >>> p = Parser(prog="mwnav demo")
+        >>> _ = p.add_argument("--seed", type=int)
+        >>> p.unknown_flags(["--seed=-1", "--se", "-1", "--bogus", "x", "--", "--later"])
+        ['--bogus']
+        """
+        known = [s for action in self._actions for s in action.option_strings]
+        unknown = []
+        for arg in args:
+            if arg == "--":
+                break
+            if arg[:1] not in self.prefix_chars or len(arg) < 2 or _NUMBER.match(arg):
+                continue  # a value, a positional or a negative number
+            flag = arg.split("=", 1)[0]
+            abbreviates = self.allow_abbrev and flag.startswith("--")
+            if flag not in known and not (abbreviates and any(k.startswith(flag) for k in known)):
+                unknown.append(arg)
+        return unknown
+
+    def error(self, message: str) -> NoReturn:  # type: ignore[override]
+        """Print one line and exit 2; an unknown flag is named before a missing argument."""
+        if message.startswith("the following arguments are required"):
+            unknown = self.unknown_flags(getattr(self, "parsing", []))
+            if unknown:
+                message = f"unrecognized arguments: {' '.join(unknown)}"
+        _one_line_error(self, message)
 
 
 def command_parser(name: str, doc: str | None, *, epilog: str = EXIT_CODES) -> Parser:

@@ -112,7 +112,8 @@ DEPENDS = {
 
 def test_every_package_has_a_row_in_the_layering_table():
     subpackages = {_package(n) for n in PACKAGES} - {"mwnav"}
-    root_modules = {_package(n) for n in MODULES if n.count(".") == 1} - subpackages
+    # ``python -m mwnav`` (mwnav/__main__.py) is the command line's entry, above every layer.
+    root_modules = {_package(n) for n in MODULES if n.count(".") == 1} - subpackages - {"__main__"}
     assert subpackages == set(ALLOWED), "add the new package to ALLOWED with what it may import"
     assert root_modules <= CORE, f"root modules outside CORE: {sorted(root_modules - CORE)}"
 

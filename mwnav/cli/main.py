@@ -23,6 +23,7 @@ import traceback
 
 from mwnav.arguments import EXIT_CODES, UsageError, fail
 from mwnav.checks import InvalidSetting
+from mwnav.cli.interrupt import exit_after_cleanup, is_the_command, raise_on_interrupt
 
 COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("mwnav.cli.run", "one mission in an unknown world: metrics, --png, --html, --json"),
@@ -109,13 +110,23 @@ def main(argv: list[str] | None = None) -> int:
 
     Ctrl-C at any moment: one line, ``mwnav: interrupted``, and exit code 130 (128 + SIGINT).
     """
+    args = list(sys.argv[1:] if argv is None else argv)
+    command = argv is None and is_the_command()  # the program, not a call from Python code
+    if command:
+        raise_on_interrupt()  # until the command is done: KeyboardInterrupt, handled below
     try:
-        code = _main(list(sys.argv[1:] if argv is None else argv))
-    except KeyboardInterrupt:  # outside a command: loading, usage, printing
-        code = _interrupted("mwnav")
+        code = _main(args)
+        if command:  # written whole before the last moments, where Ctrl-C exits at once
+            sys.stdout.flush()
+            sys.stderr.flush()
+            exit_after_cleanup(code, _prog(args))
+    except KeyboardInterrupt:  # outside a command's own handling: usage, printing, flushing
+        code = _interrupted(_prog(args))
     except BrokenPipeError:  # `mwnav --help | head`
         code = _pipe_closed()
-    if code == 130 and argv is None:  # the program itself, not a call from Python code
+        if command:
+            exit_after_cleanup(code, _prog(args))
+    if code == 130 and argv is None:
         # CPython 3.11 marks an interrupt that landed inside eval() (numpy's f2py, imported by
         # scipy, evaluates strings) as unhandled and kills itself with SIGINT at exit, whatever
         # was caught: leave now, with the exit code the contract promises.
@@ -124,6 +135,13 @@ def main(argv: list[str] | None = None) -> int:
             sys.stderr.flush()
         os._exit(130)
     return code
+
+
+def _prog(argv: list[str]) -> str:
+    """``mwnav COMMAND`` for the command ``argv`` names, else ``mwnav``."""
+    argv, _ = _split_debug(argv)
+    names = [" ".join(argv[:words]) for words in (2, 1) if len(argv) >= words]
+    return next((f"mwnav {name}" for name in names if name in COMMANDS), "mwnav")
 
 
 def _main(argv: list[str]) -> int:
@@ -141,8 +159,7 @@ def _main(argv: list[str]) -> int:
         return fail("mwnav bench", f"{what} choose one of {names} (mwnav bench NAME --help)")
     if argv:
         return fail("mwnav", f"unknown command {' '.join(argv[:2])!r}: see mwnav --help")
-    print(_usage(), file=sys.stderr)
-    return 2
+    return fail("mwnav", "which command? see mwnav --help")
 
 
 if __name__ == "__main__":

@@ -13,7 +13,6 @@ Examples
 
 from __future__ import annotations
 
-import networkx as nx
 import numpy as np
 
 from mwnav.checks import is_integer
@@ -43,6 +42,8 @@ def check_seed(seed: object) -> None:
 
 def reachable_cells(size: int, blocked: frozenset[Cell], start: Cell) -> frozenset[Cell]:
     """The free cells 4-connected to ``start`` (empty when ``start`` itself is blocked)."""
+    import networkx as nx  # here: reading MAX_SIZE (``mwnav run --size`` checks) needs no networkx
+
     if start in blocked:
         return frozenset()
     grid = nx.grid_2d_graph(size, size)
