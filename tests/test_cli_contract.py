@@ -296,27 +296,108 @@ def test_every_command_refuses_a_bad_number_and_a_bad_path(name, kind, tmp_path,
     assert captured.err.startswith(f"mwnav {name}"), captured.err
 
 
-@pytest.mark.parametrize(
-    "argv",
-    [["bench", "soak", "--jobs", "x"], ["run", "--seed", "-1"], ["run", "--json", "x.txt"]],
-)
-def test_usage_errors_answer_before_the_heavy_imports(argv):
-    # A bad number or path must not wait for CasADi, pymunk, networkx or the runner to load.
+HEAVY = ("casadi", "pymunk", "networkx", "scipy", "mwnav.experiments.runner")
+# What a command's --help or usage error still loads, and why: the --solver choices are
+# mwnav.mpc.config's SOLVERS, and that module is the MPC's (CasADi); these commands build their
+# parsers in modules that import their work. Nothing else may load before the input is checked.
+STILL_LOADS = {
+    ("run", "--help"): {"casadi"},
+    ("run", "--solver"): {"casadi"},
+    ("bench soak", "--help"): {"casadi"},
+    ("bench mpc", "--help"): {"casadi"},
+    ("bench mpc", "--bogus-flag"): {"casadi"},
+    ("bench mission", "--help"): {"casadi"},
+    ("bench mission", "--bogus-flag"): {"casadi"},
+    ("bench compare", "--help"): {"casadi"},
+    ("bench compare", "--bogus-flag"): {"casadi"},
+    ("bench irsim", "--help"): {"casadi", "pymunk"},  # it times pymunk beside ir-sim
+    ("bench irsim", "--bogus-flag"): {"casadi", "pymunk"},
+    ("table1", "--help"): {"casadi"},
+}
+# Modules of these commands import the experiments' runner (numpy and the standard library; no
+# worker starts); run, bench soak and grade must not even load it before the input is checked.
+RUNNER_AT_IMPORT = {
+    "bench mission", "bench compare", "bench irsim", "table1", "table2", "fig6", "fig7",
+}  # fmt: skip
+USAGE_ERRORS = [
+    ["bench", "soak", "--jobs", "x"],
+    ["bench", "soak", "--faults", "bogus"],
+    ["bench", "soak", "--noise", "loud"],
+    ["run", "--seed", "-1"],
+    ["run", "--json", "x.txt"],
+    ["run", "--noise", "loud"],
+    ["run", "--fault", "loud"],
+    ["run", "--size", "1"],
+    ["run", "--method", "x"],
+    ["run", "--solver", "x"],
+    ["grade", "--bogus-flag"],
+    *([*name.split(), flag] for name in EVERY_COMMAND for flag in ("--help", "--bogus-flag")),
+]
+
+
+def _loaded_by(argv: list[str]) -> tuple[int, list[str]]:
+    """The exit code of ``mwnav ARGV`` in a fresh interpreter, and which of HEAVY it loaded."""
     code = (
-        f"import sys; from mwnav.cli.main import main; code = main({argv!r}); heavy = [m for m "
-        "in ('casadi', 'pymunk', 'networkx', 'scipy', 'mwnav.experiments.runner') if m in "
-        "sys.modules]; print(code, heavy)"
+        "import contextlib, io, json, sys\nfrom mwnav.cli.main import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):"
+        f"\n    code = main({argv!r})\n"
+        f"print(json.dumps([code, [m for m in {HEAVY!r} if m in sys.modules]]))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert done.stdout.split("\n")[0] == "2 []", done.stdout + done.stderr
+    assert done.returncode == 0, done.stderr
+    code, loaded = json.loads(done.stdout.splitlines()[-1])
+    return code, loaded
 
 
-def _interrupt(argv: list[str], delay: float, cwd: Path) -> subprocess.CompletedProcess:
+@pytest.mark.parametrize("argv", USAGE_ERRORS, ids=" ".join)
+def test_help_and_usage_errors_answer_before_the_heavy_imports(argv):
+    # --help and a bad flag, number, name or path must not wait for CasADi, pymunk, networkx,
+    # scipy or the runner (mwnav --help and usage errors within 0.5 s).
+    name = " ".join(argv[:2]) if " ".join(argv[:2]) in EVERY_COMMAND else argv[0]
+    code, loaded = _loaded_by(argv)
+    assert code == (0 if argv[-1] == "--help" else 2)
+    flag = next(a for a in argv[len(name.split()) :] if a.startswith("--"))
+    allowed = STILL_LOADS.get((name, flag), set())
+    allowed |= {"mwnav.experiments.runner"} if name in RUNNER_AT_IMPORT else set()
+    assert set(loaded) <= allowed, loaded
+
+
+def test_the_first_unknown_flag_is_named_before_a_missing_argument(capsys):
+    assert main(["grade", "--bogus-flag"]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        "mwnav grade: error: unrecognized arguments: --bogus-flag (see mwnav grade --help)\n"
+    )
+    assert main(["grade"]) == 2  # nothing unknown: the missing path is the problem
+    assert "required: path" in capsys.readouterr().err
+
+
+def test_no_command_is_one_line(capsys):
+    assert main([]) == 2
+    assert capsys.readouterr().err == "mwnav: error: which command? see mwnav --help\n"
+
+
+@pytest.mark.parametrize("package", ["mwnav", "mwnav.cli"])
+def test_python_dash_m_is_the_command(package):
+    done = subprocess.run(
+        [sys.executable, "-m", package, "grade", "--bogus-flag"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.startswith("mwnav grade: error: unrecognized arguments: --bogus-flag")
+
+
+def _interrupt(
+    argv: list[str], delay: float, cwd: Path, *, test_mode: bool = False
+) -> subprocess.CompletedProcess:
     import os
     import signal
     import time
 
-    env = {k: v for k, v in os.environ.items() if k != "MWNAV_TEST_MODE"}  # paper-size runs
+    # Paper-size runs unless test_mode: time for the interrupt to land in the middle.
+    env = {k: v for k, v in os.environ.items() if test_mode or k != "MWNAV_TEST_MODE"}
     proc = subprocess.Popen(
         [sys.executable, "-m", "mwnav.cli", *argv],
         stdout=subprocess.PIPE,
@@ -359,3 +440,69 @@ def test_ctrl_c_during_a_soak_exits_130_with_one_line_and_whole_records(delay, t
         if path.suffix == ".csv":
             rows = list(csv.reader(path.open()))
             assert all(len(row) == len(rows[0]) for row in rows), path
+
+
+# The console script, as pip writes it, with Ctrl-C pressed at a chosen moment: while a module
+# loads (an import hook sends SIGINT when the module is asked for), or after the command is done
+# (an exit function sends it; it runs before mwnav's own, registered first).
+_CONSOLE_SCRIPT = """
+import atexit, importlib.abc, os, signal, sys, time
+
+def ctrl_c():
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(1)  # the handler runs at the next bytecode
+
+class CtrlCWhenImported(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name == {module!r}:
+            ctrl_c()
+
+sys.meta_path.insert(0, CtrlCWhenImported())
+sys.argv[0] = os.path.join(os.path.dirname(sys.executable), "mwnav")
+from mwnav.cli import main
+if {at_exit!r}:
+    atexit.register(ctrl_c)
+sys.exit(main())
+"""
+
+
+def _console_script(argv, cwd, *, module: str = "", at_exit: bool = False):
+    code = _CONSOLE_SCRIPT.format(module=module, at_exit=at_exit)
+    return subprocess.run(
+        [sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=120, cwd=cwd
+    )
+
+
+@pytest.mark.parametrize("module", ["mwnav.checks", "mwnav.arguments", "mwnav.cli.main"])
+def test_ctrl_c_while_mwnav_loads_exits_130_with_one_line(module, tmp_path):
+    done = _console_script(["run", "--json", "m.json"], tmp_path, module=module)
+    assert done.returncode == 130, done.stderr
+    assert done.stderr == "mwnav: interrupted\n"
+    assert done.stdout == "" and not list(tmp_path.iterdir())
+
+
+def test_ctrl_c_after_the_last_output_exits_130_with_one_line(tmp_path):
+    done = _console_script(["run", "--json", "m.json"], tmp_path, at_exit=True)
+    assert done.returncode == 130, done.stderr
+    assert done.stderr == "mwnav run: interrupted\n"
+    assert done.stdout.splitlines()[-1] == "wrote m.json"  # the output, whole
+    assert "success" in json.loads((tmp_path / "m.json").read_text())["metrics"]
+
+
+def test_without_ctrl_c_the_console_script_keeps_its_exit_code(tmp_path):
+    done = _console_script(["grade", "--bogus-flag"], tmp_path)
+    assert (done.returncode, len(done.stderr.splitlines())) == (2, 1), done.stderr
+
+
+@pytest.mark.parametrize("delay", [0.3, 0.6, 1.2, 2.0, 4.0])
+def test_ctrl_c_at_any_moment_is_one_line_and_130_or_a_whole_run(delay, tmp_path):
+    # Real signals from outside at several moments, from loading to after the end (a test-mode
+    # run takes about 3 s): exit 130 and one line, or, if the run had already ended, its exit 0.
+    done = _interrupt(["run", "--json", "m.json"], delay, tmp_path, test_mode=True)
+    assert done.returncode in (0, 130), (done.returncode, done.stderr)
+    if done.returncode == 130:
+        assert done.stderr.splitlines() == ["mwnav run: interrupted"], done.stderr
+    else:
+        assert done.stderr == "" and done.stdout.splitlines()[-1] == "wrote m.json"
+    if (tmp_path / "m.json").exists():
+        json.loads((tmp_path / "m.json").read_text())

@@ -46,3 +46,32 @@ def test_the_re_exported_names_and_subpackages_load_on_first_use():
     assert mwnav.mpc.MPCConfig is mwnav.MPCConfig
     with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
         mwnav.not_a_name  # noqa: B018
+
+
+LAZY_PACKAGES = ["sim", "mpc", "world", "reference", "mapping", "navigation", "mission"]
+LAZY_PACKAGES += ["estimation", "experiments"]
+
+
+@pytest.mark.parametrize(
+    "code",
+    [
+        "from mwnav.sim import NOISE_PRESETS, FAULT_PRESETS",
+        "import mwnav.sim.noise, mwnav.sim.faults",
+        "from mwnav.world.generate import MAX_SIZE",
+        *(f"import mwnav.{name}" for name in LAZY_PACKAGES),
+    ],
+)
+def test_subpackages_and_the_owned_names_load_nothing_heavy(code):
+    assert _loaded_after(code) == []
+
+
+@pytest.mark.parametrize("name", LAZY_PACKAGES)
+def test_every_name_a_lazy_subpackage_lists_is_there(name):
+    import importlib
+
+    package = importlib.import_module(f"mwnav.{name}")
+    for attribute in package.__all__:
+        assert getattr(package, attribute) is not None, attribute
+    assert set(package.__all__) <= set(dir(package))
+    with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
+        package.not_a_name  # noqa: B018
