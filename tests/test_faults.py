@@ -14,11 +14,12 @@ from mwnav import GridWorld
 from mwnav.benchmarks.soak import false_reaches
 from mwnav.cli.run import FAULT_NAMES
 from mwnav.estimation import EstimatorConfig, PoseEstimator
+from mwnav.estimation.estimators import FilterEstimator
 from mwnav.events import EventKind
 from mwnav.interfaces import LidarScan, Observation
 from mwnav.mission import MissionConfig, default_max_time, simulate
 from mwnav.navigation.contact import ContactConfig, ContactGuard
-from mwnav.navigation.localization import LocalizationConfig, LocalizationMonitor, filter_tick
+from mwnav.navigation.localization import LocalizationConfig, LocalizationMonitor
 from mwnav.navigation.navigator import Navigator
 from mwnav.sim import (
     FAULT_PRESETS,
@@ -222,9 +223,14 @@ def test_monitor_measures_a_gps_bias_at_the_known_start():
     # The subtracted offset is a mean of five readings: its own error, about 0.05 / sqrt(5),
     # is common to every corrected reading, and the filter's position std stays above it.
     assert 0.01 < monitor.bias_std < 0.05 and clean.bias_std == 0.0
-    est = PoseEstimator((1.0, 0.5, 0.0))
-    for _ in range(200):
-        filter_tick(est, monitor, (1.4, 0.2), (0.0,), (0.0, 0.0), 0.1, log=lambda *a: None)
+    estimator = FilterEstimator(
+        start=(1.0, 0.5), start_std=0.05, gps_check=monitor.correct_gps,
+        gps_floor=lambda: monitor.bias_std, log=lambda *a: None,
+    )  # fmt: skip
+    scan = LidarScan(np.zeros(1), np.full(1, np.inf))
+    for k in range(200):
+        estimator.step(Observation(0.1 * k, (1.4, 0.2), 0.0, scan, (0.0, 0.0)), 0.1)
+    est = estimator.filter
     assert est.config.gps_floor_std == monitor.bias_std
     assert est.position_std == pytest.approx(monitor.bias_std, rel=0.05)
 
