@@ -12,8 +12,9 @@ and 3-D scenes (:mod:`mwnav.viz`) and the experiments (:mod:`mwnav.experiments`)
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from mwnav.lazy import lazy_exports
 
 # Where each name lives. They are imported on first use (module ``__getattr__``), so that
 # ``import mwnav`` and ``mwnav --help`` do not wait for CasADi, pymunk, networkx and scipy:
@@ -115,21 +116,4 @@ __all__ = [
     "wrap_to_pi",
 ]
 
-
-def __getattr__(name: str) -> object:
-    """Import a re-exported name, or a subpackage (``mwnav.sim``, ``mwnav.viz``), on first use."""
-    if name in _WHERE:
-        value = getattr(importlib.import_module(f"mwnav.{_WHERE[name]}"), name)
-    else:
-        try:
-            value = importlib.import_module(f"mwnav.{name}")
-        except ModuleNotFoundError as err:
-            if err.name != f"mwnav.{name}":
-                raise  # a missing dependency of a real submodule: say so
-            raise AttributeError(f"module 'mwnav' has no attribute {name!r}") from None
-    globals()[name] = value  # cached: the next lookup does not come here
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *__all__})
+__getattr__, __dir__ = lazy_exports(__name__, _WHERE, __all__)

@@ -26,6 +26,7 @@ from mwnav.navigation.navigator import Navigator
 PACKAGE = Path(mwnav.__file__).parent
 CORE = {
     "mwnav", "interfaces", "events", "robot", "test_mode", "checks", "arguments", "contracts",
+    "lazy",
 }  # fmt: skip
 # The core's only references upward, all by name and read on first use: the argument checks list
 # the owners' names (noise presets, faults, solvers, world limits) without loading them to parse.

@@ -14,8 +14,9 @@ Only this subpackage reads a world's obstacles; the navigator sees :class:`Obser
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from mwnav.lazy import lazy_exports
 
 # Where each name lives: imported on first use (module ``__getattr__``), so that a light
 # module of the package (read by ``mwnav --help`` or a usage check) does not load the rest.
@@ -63,21 +64,4 @@ __all__ = [
     "noise_preset",
 ]
 
-
-def __getattr__(name: str) -> object:
-    """Import a re-exported name, or a submodule, on first use."""
-    if name in _WHERE:
-        value = getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
-    else:
-        try:
-            value = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as err:
-            if err.name != f"{__name__}.{name}":
-                raise  # a missing dependency of a real submodule: say so
-            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
-    globals()[name] = value  # cached: the next lookup does not come here
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *__all__})
+__getattr__, __dir__ = lazy_exports(__name__, _WHERE, __all__)
