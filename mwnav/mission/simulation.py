@@ -167,7 +167,8 @@ def simulate(
         :func:`~mwnav.navigation.navigator.navigation_mpc` (real-time iteration). The paper
         solved every tick to convergence: ``MPCConfig(solver="ipopt")``.
     seed : int
-        Seeds the sensors' noise and the named ordering methods.
+        Seeds the sensors' noise and the named ordering methods (a strategy callable is not
+        seeded: it owns its randomness; ``Navigator`` refuses a seed given with one).
     max_time : float, optional
         Simulated seconds after which the mission stops unfinished, with a
         ``MISSION_TIMEOUT`` event; None scales it with the task (:func:`default_max_time`).
