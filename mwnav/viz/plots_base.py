@@ -1,7 +1,7 @@
 """The colour palette and the drawing steps that every 2-D plot of :mod:`mwnav.viz` shares.
 
 :class:`Palette` (and its default, :data:`FIG1`, the colours of Fig. 1 of the paper) colours the
-matplotlib plots and the 3-D scenes of :mod:`mwnav.viz.scene` alike. The private helpers below
+matplotlib plots and the 3-D scenes of :mod:`mwnav.viz.scene` alike. The helpers below
 draw the parts a world picture is made of (the grid, obstacle squares, start/goal/waypoint
 markers, visit numbers) for :mod:`mwnav.viz.plots` and :mod:`mwnav.viz.mission_plots`.
 """
