@@ -510,3 +510,19 @@ def test_ctrl_c_at_any_moment_is_one_line_and_130_or_a_whole_run(delay, tmp_path
         assert done.stderr == "" and done.stdout.splitlines()[-1] == "wrote m.json"
     if (tmp_path / "m.json").exists():
         json.loads((tmp_path / "m.json").read_text())
+
+
+def test_an_error_raised_while_ctrl_c_is_handled_is_the_interrupt(monkeypatch, capsys):
+    # matplotlib interrupted inside savefig: its clean-up raises ValueError("Invalid bounding
+    # box") with the KeyboardInterrupt as context. The run was interrupted: 130, not 3.
+    import mwnav.cli.run as run
+
+    def interrupted_in_a_library(argv):
+        try:
+            raise KeyboardInterrupt
+        finally:
+            raise ValueError("Invalid bounding box")  # noqa: B012
+
+    monkeypatch.setattr(run, "main", interrupted_in_a_library)
+    assert main(["run", "--quiet"]) == 130
+    assert capsys.readouterr().err.splitlines() == ["mwnav run: interrupted"]

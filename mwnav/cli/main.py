@@ -96,6 +96,8 @@ def _run(name: str, argv: list[str], debug: bool) -> int:
     except BrokenPipeError:  # `mwnav run | head`: the reader left; nothing more to say
         return _pipe_closed()
     except Exception as err:  # the contract: one line and exit 3, the traceback only on request
+        if _during_interrupt(err):  # a library's clean-up failing half way through Ctrl-C
+            return _interrupted(prog)
         if debug:
             traceback.print_exc()
         first = (str(err).strip().splitlines() or [""])[0][:200]
@@ -103,6 +105,23 @@ def _run(name: str, argv: list[str], debug: bool) -> int:
         print(f"{prog}: internal error: {type(err).__name__}: {first}{hint}", file=sys.stderr)
         return 3
     return int(code or 0)
+
+
+def _during_interrupt(err: BaseException) -> bool:
+    """Whether ``err`` was raised while a Ctrl-C was being handled.
+
+    An interrupt that lands inside a library (matplotlib saving a figure, say) may leave it half
+    updated, and its ``finally`` clean-up then raises an error of its own, with the
+    KeyboardInterrupt as its context: that is the interrupt, not an internal error.
+    """
+    seen: set[int] = set()
+    cause: BaseException | None = err
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            return True
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return False
 
 
 def main(argv: list[str] | None = None) -> int:
