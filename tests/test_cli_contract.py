@@ -418,7 +418,20 @@ def _interrupt(
 
 @pytest.mark.parametrize("delay", [1.0, 2.5])
 def test_ctrl_c_during_run_exits_130_with_one_line_and_no_output(delay, tmp_path):
-    done = _interrupt(["run", "--quiet", "--json", "m.json", "--png", "m.png"], delay, tmp_path)
+    # A 16 x 16 world: about 4.5 s on a quiet machine, so both delays find the mission running.
+    argv = [
+        "run",
+        "--quiet",
+        "--size",
+        "16",
+        "--waypoints",
+        "16",
+        "--json",
+        "m.json",
+        "--png",
+        "m.png",
+    ]
+    done = _interrupt(argv, delay, tmp_path)
     assert done.returncode == 130, done.stderr
     assert done.stderr.splitlines() == ["mwnav run: interrupted"], done.stderr
     # Whatever the interrupt found finished is whole; nothing else is there, not half of it.
@@ -434,9 +447,10 @@ def test_ctrl_c_during_run_exits_130_with_one_line_and_no_output(delay, tmp_path
 def test_ctrl_c_during_a_soak_exits_130_with_one_line_and_whole_records(delay, tmp_path):
     import csv
 
-    argv = ["bench", "soak", "--worlds", "2", "--jobs", "1", "--noise", "harsh", "--out", "s"]
+    # Enough missions that the interrupt finds the soak running on a fast machine too.
+    argv = ["bench", "soak", "--worlds", "12", "--jobs", "1", "--noise", "harsh", "--out", "s"]
     done = _interrupt(argv, delay, tmp_path)
-    assert done.returncode == 130, done.stderr
+    assert done.returncode == 130, (done.returncode, done.stderr)
     assert done.stderr.splitlines()[-1:] == ["mwnav bench soak: interrupted"], done.stderr
     assert "Traceback" not in done.stderr, done.stderr
     for path in tmp_path.rglob("*"):
