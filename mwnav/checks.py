@@ -98,9 +98,12 @@ def is_real(value: object, *, finite: bool = True) -> bool:
     >>> is_real(float("inf"), finite=False), is_real(float("nan"), finite=False)
     (True, False)
     """
-    if _is_bool(value) or not isinstance(value, numbers.Real):
+    if type(value) is float:  # the common case first: the checks also run inside the tick loop
+        number = value
+    elif _is_bool(value) or not isinstance(value, numbers.Real):
         return False
-    number = float(value)
+    else:
+        number = float(value)
     return math.isfinite(number) if finite else not math.isnan(number)
 
 
@@ -182,6 +185,8 @@ def real(
     """
     if optional and value is None:
         return None
+    if type(value) is float and lo is None and hi is None and math.isfinite(value):
+        return value  # a plain finite float with no bounds: no more to check (the tick loop's case)
     if not is_real(value, finite=finite) or not _inside(float(value), lo, hi, lo_open, hi_open):  # type: ignore[arg-type]
         allowed = describe_real(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, finite=finite)
         allowed += (f" {unit}" if unit else "") + (" or None" if optional else "")

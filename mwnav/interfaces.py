@@ -189,6 +189,11 @@ def finite_reading(value: object, size: int) -> tuple[float, ...] | None:
     """
     if value is None:
         return None
+    # What the simulator sends, once per sensor per tick (floats, numpy's too): no array needed.
+    if type(value) is tuple and len(value) == size and all(isinstance(v, float) for v in value):
+        return tuple(float(v) for v in value) if all(map(math.isfinite, value)) else None
+    if size == 1 and isinstance(value, float):
+        return (float(value),) if math.isfinite(value) else None
     try:
         arr = np.asarray(value, dtype=float).reshape(size)
     except (TypeError, ValueError):

@@ -286,3 +286,32 @@ def test_constants_have_one_owner():
         for pattern, owner in owners.items():
             if name != owner and re.search(pattern, text, flags=re.MULTILINE):
                 raise AssertionError(f"{name} copies what {owner} owns ({pattern})")
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
+def test_plain_floats_take_the_same_checks(value):
+    # Plain floats have a fast path (the tick loop checks its odometry with these): it must
+    # still refuse what the general path refuses.
+    with pytest.raises(checks.InvalidSetting):
+        checks.real(value, "PoseEstimator.v")
+    assert checks.is_real(value) is False
+    assert checks.is_real(value, finite=False) is (value == value)
+    assert checks.real(-2.5, "PoseEstimator.v") == -2.5
+    with pytest.raises(checks.InvalidSetting, match="> 0"):
+        checks.positive(-2.5, "PoseEstimator.dt")
+
+
+def test_finite_reading_fast_path_matches_the_array_path():
+    from mwnav.interfaces import finite_reading
+
+    cases = [(1.0, 2.5), (np.float64(1.0), 2.0), (float("nan"), 0.0), (0.0, float("inf")),
+             (-0.0, 1e300), (1.0,), (1.0, 2.0, 3.0)]  # fmt: skip
+    for value in cases:
+        general = finite_reading(list(value), 2)  # a list takes the array path
+        fast = finite_reading(value, 2)
+        assert fast == general and all(type(v) is float for v in fast or ())
+        if fast is not None:
+            assert [math.copysign(1, v) for v in fast] == [math.copysign(1, v) for v in general]
+    assert finite_reading(0.25, 1) == finite_reading([0.25], 1) == (0.25,)
+    assert finite_reading(np.float64("nan"), 1) is None
+    assert type(finite_reading(np.float64(0.5), 1)[0]) is float
