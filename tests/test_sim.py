@@ -102,6 +102,27 @@ def test_saturation_gives_top_speed_and_keeps_the_turn_radius():
     assert abs(sim.command[1]) == pytest.approx(robot.max_turn_rate)
 
 
+def test_free_motion_is_semi_implicit_euler_on_the_mid_substep_heading_to_the_last_bit():
+    # Away from contacts the wheels set the velocity of every substep from the heading at its
+    # middle; pymunk then moves the body by it (x += v dt, yaw += w dt). The same sums in plain
+    # Python give the same floats, so a wrong heading or a stale velocity shows in the last bit.
+    sim = Simulator(EMPTY, start_yaw=0.3)
+    dt = SimConfig().physics_dt
+    x, y = EMPTY.center(EMPTY.start)
+    yaw, vx, vy, wz = 0.3, 0.0, 0.0, 0.0
+    for v, w in ((0.4, 0.7), (0.4, 0.7), (0.25, -1.1), (0.0, 0.5), (0.3, 0.0)):
+        sim.step(v, w, 0.15)
+        v, w = sim.command  # after the wheels' round trip (saturation, wheel speeds, body speeds)
+        for _ in range(round(0.15 / dt)):
+            x, y, yaw = x + (vx + 0.0) * dt, y + (vy + 0.0) * dt, yaw + (wz + 0.0) * dt
+            a = yaw + 0.5 * w * dt
+            vx, vy, wz = v * math.cos(a), v * math.sin(a), w
+        (body,) = sim.space.bodies
+        assert (body.position.x, body.position.y, body.angle) == (x, y, yaw)
+        assert (body.velocity.x, body.velocity.y, body.angular_velocity) == (vx, vy, wz)
+    assert sim.collisions == []
+
+
 def test_driving_into_an_obstacle_records_its_cell_and_does_not_pass_through():
     world = EMPTY.with_obstacles([(3, 0)])
     sim = Simulator(world)

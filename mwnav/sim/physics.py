@@ -147,7 +147,8 @@ class Simulator:
         self._body = pymunk.Body(config.mass, pymunk.moment_for_circle(config.mass, 0, radius))
         self._body.position = world.center(world.start)
         self._body.angle = float(start_yaw)
-        self._body.velocity_func = self._drive
+        # The wheels set the body's velocity between substeps (step); while touching, inside
+        # each substep (_drive), where the contact solver sees it.
         self._robot_shape = pymunk.Circle(self._body, radius)
         self._robot_shape.collision_type = _ROBOT
         self._robot_shape.filter = pymunk.ShapeFilter(categories=_CAT_ROBOT)
@@ -206,14 +207,21 @@ class Simulator:
         self._v, self._w = float(vb), float(wb)
         self.command = (self._v, self._w)
         step, body, dt = self.space.step, self._body, self._dt
+        v, w, half_turn = self._v, self._w, 0.5 * self._w * dt
         sum_v = sum_w = 0.0
         touched = False
         for _ in range(n):
             step(dt)
             self._steps += 1
             if not self._touching:  # no contact, no impulse: the wheels turned as commanded
-                sum_v += self._v
-                sum_w += self._w
+                # The velocity the next substep moves with: what _drive would set inside it
+                # (pymunk's own velocity update, with no gravity, force or damping, keeps it),
+                # without a call from C back into Python at every substep.
+                a = body.angle + half_turn
+                body.velocity = (v * math.cos(a), v * math.sin(a))
+                body.angular_velocity = w
+                sum_v += v
+                sum_w += w
                 continue
             # pymunk moves the body first, then calls _drive, then solves contacts: what the
             # solver left along _drive's heading is what the wheels rolled this substep.
@@ -249,9 +257,13 @@ class Simulator:
         )
         self._touching += 1
         self._bumped = True
+        # Begin runs before this substep's velocity update: _drive sets it, then the solver acts.
+        self._body.velocity_func = self._drive
 
     def _on_separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         self._touching = max(0, self._touching - 1)
+        if not self._touching:  # free again: step() sets the velocity after each substep
+            self._body.velocity_func = pymunk.Body.update_velocity
 
     # --- the world's obstacles ------------------------------------------------------------------
     def _box_shape(self, box: np.ndarray, kind: int, category: int) -> pymunk.Poly:
