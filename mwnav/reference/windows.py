@@ -16,6 +16,7 @@ two trackings (Section IV-D5):
 
 from __future__ import annotations
 
+import bisect
 import math
 from typing import TYPE_CHECKING
 
@@ -92,19 +93,43 @@ def nearest_index(
         raise ValueError(f"min_index must be >= 0, got {min_index}")
     if min_index >= m - 1:
         return m - 1
-    end = int(np.searchsorted(path.arc, path.arc[min_index] + lookahead, side="right"))
+    arc = path.arc
+    end = int(np.searchsorted(arc, arc[min_index] + lookahead, side="right"))
     end = max(end, min_index + 1)
     q = np.asarray(xy, dtype=float).reshape(2)
-    if yaw is not None:  # a short window: searched directly, in (x, y, yaw)
-        dyaw = (path.yaw[min_index:end] - float(yaw) + math.pi) % _TWO_PI - math.pi
-        d2 = np.sum((path.points[min_index:end] - q) ** 2, axis=1) + dyaw**2
-        return min_index + int(np.argmin(d2))
-    # The candidates are a short stretch of the path (``lookahead`` metres): measuring all of
-    # them is cheaper than a KD-tree query. The same squared distances as the tree's, so the
-    # same answer; only an exact tie is left to the tree, whose order among equals decides.
-    d2 = np.sum((path.points[min_index:end] - q) ** 2, axis=1)
-    best = int(np.argmin(d2))
-    if np.count_nonzero(d2 == d2[best]) == 1:
+    qx, qy = q.tolist()
+    # The candidates are a short stretch of the path (``lookahead`` metres), measured in plain
+    # floats: a numpy call costs more than the arithmetic on these few points. The same
+    # operations as ``np.sum((points - q) ** 2, axis=1)``, so the same bits, and ``<`` keeps the
+    # first of equal distances as ``np.argmin`` does (and its first NaN, a NaN position's).
+    candidates = path.points[min_index:end].tolist()
+    best, best_d2, ties = 0, math.inf, 0
+    if yaw is not None:  # (x, y, yaw), the yaw difference wrapped as np.mod wraps it
+        yaw_robot = float(yaw)
+        for i, ((px, py), path_yaw) in enumerate(
+            zip(candidates, path.yaw[min_index:end].tolist(), strict=True)
+        ):
+            dx, dy = px - qx, py - qy
+            dyaw = (path_yaw - yaw_robot + math.pi) % _TWO_PI - math.pi
+            d2 = (dx * dx + dy * dy) + dyaw * dyaw
+            if d2 < best_d2:
+                best, best_d2 = i, d2
+            elif d2 != d2:  # NaN: np.argmin's answer is the first NaN
+                return min_index + i
+        return min_index + best
+    for i, (px, py) in enumerate(candidates):
+        dx, dy = px - qx, py - qy
+        d2 = dx * dx + dy * dy
+        if d2 < best_d2:
+            best, best_d2, ties = i, d2, 1
+        elif d2 == best_d2:
+            ties += 1
+        elif d2 != d2:  # NaN: np.argmin's answer is the first NaN, and no distance is unique
+            best, ties = i, 0
+            break
+    # The same squared distances as the KD-tree's, so the same answer; only an exact tie is
+    # left to the tree, whose order among equals decides.
+    if ties == 1:
         return min_index + best
     # Candidates sorted by distance: the first inside the window is the window's nearest point,
     # because any nearer window point would rank before it.
@@ -171,26 +196,29 @@ def reference_window(
         raise ValueError(f"horizon must be an int >= 1, got {horizon!r}")
     if start_index < 0:
         raise ValueError(f"start_index must be >= 0, got {start_index}")
-    x, y, yaw_robot = (float(v) for v in np.asarray(pose, dtype=float).reshape(3))
+    x, y, yaw_robot = np.asarray(pose, dtype=float).reshape(3).tolist()
     m = len(path)
     start = min(int(start_index), m - 1)
     last = m - 1
     turns = path.turn_indices
-    if turn_correction and turns.size:
+    if turn_correction and len(turns):
         k = int(np.searchsorted(turns, start, side="left"))
-        if k < turns.size:
+        if k < len(turns):
             t = int(turns[k])
-            px, py = path.points[t]
+            px, py = path.points[t].tolist()
             if t < start + horizon and math.hypot(px - x, py - y) > threshold:
                 last = t
-    # Padded with the last kept point; a window that needs no padding is a plain slice.
-    idx = slice(start, start + horizon) if start + horizon - 1 <= last else None
-    if idx is None:
-        idx = np.minimum(np.arange(start, start + horizon), last)
+    # Padded with the last kept point: a slice, then its end repeated (cheaper than indexing
+    # with np.minimum(np.arange(...), last), the same rows).
+    kept = min(horizon, last - start + 1)
     window = np.empty((horizon, 3))
-    window[:, :2] = path.points[idx]
-    yaw = path.yaw[idx]
-    window[:, 2] = shift_turns_towards(yaw, yaw_robot)
+    window[:kept, :2] = path.points[start : start + kept]
+    window[:kept, 2] = path.yaw[start : start + kept]
+    if kept < horizon:
+        window[kept:, :2] = path.points[last]
+        window[kept:, 2] = path.yaw[last]
+    # shift_turns_towards, in place: one shift of whole turns for the whole window.
+    window[:, 2] += 2.0 * math.pi * round((yaw_robot - float(window[0, 2])) / (2.0 * math.pi))
     return window
 
 
@@ -298,21 +326,39 @@ def resample_window(
     window = np.asarray(window, dtype=float)
     if window.ndim != 2 or window.shape[1] != 3 or len(window) == 0:
         raise ValueError(f"window must have shape (M, 3), got {window.shape}")
-    if not spacing > 0 or horizon < 1:
+    if not (math.isfinite(spacing) and spacing > 0) or horizon < 1:
         raise ValueError(f"spacing must be > 0 and horizon >= 1, got {spacing} and {horizon}")
-    # This runs every tick on a few dozen points: filled in place, without np.r_, np.clip and
-    # np.column_stack, whose Python-level wrappers cost more than the arithmetic.
-    arc = np.empty(len(window))
-    arc[0] = 0.0
+    if not (math.isfinite(start) and math.isfinite(window.sum())):
+        raise ValueError("window and start must be finite")
+    # This runs every tick on a few points: plain floats, the operations of np.cumsum and
+    # np.interp on the segment lengths (np.hypot's, which math.hypot does not match to the
+    # bit), and only as far along the window as the last new point reaches.
     step = window[1:, :2] - window[:-1, :2]
-    np.cumsum(np.hypot(step[:, 0], step[:, 1]), out=arc[1:])
-    s = np.minimum(start + spacing * np.arange(horizon), arc[-1])
-    on = np.searchsorted(arc, s, side="right") - 1  # the segment each new point lies on
-    np.minimum(np.maximum(on, 0, out=on), len(window) - 1, out=on)
-    out = np.empty((horizon, 3))
-    out[:, 0], out[:, 1] = np.interp(s, arc, window[:, 0]), np.interp(s, arc, window[:, 1])
-    out[:, 2] = window[on, 2]
-    return out
+    lengths = np.hypot(step[:, 0], step[:, 1]).tolist()
+    reach = start + spacing * (horizon - 1)
+    arc, total = [0.0], 0.0
+    for length in lengths:
+        if total > reach:  # every new point lies before this: the rest is never read
+            break
+        total += length
+        arc.append(total)
+    rows = window[: len(arc)].tolist()
+    last = len(arc) - 1
+    out = []
+    for k in range(horizon):
+        s = min(start + spacing * k, total)  # np.minimum: past the end, the last point
+        j = bisect.bisect_right(arc, s) - 1  # the segment the new point lies on
+        if j < 0:  # before the window (start < 0): its first point, as np.interp has it
+            out.append((rows[0][0], rows[0][1], rows[0][2]))
+            continue
+        x0, y0, yaw = rows[j]
+        if j < last and arc[j] != s:  # np.interp: slope * (s - xp[j]) + fp[j]
+            x1, y1, _ = rows[j + 1]
+            gap = arc[j + 1] - arc[j]
+            x0 = (x1 - x0) / gap * (s - arc[j]) + x0
+            y0 = (y1 - y0) / gap * (s - arc[j]) + y0
+        out.append((x0, y0, yaw))
+    return np.array(out)
 
 
 def project_onto_path(points: np.ndarray, k: int, xy: ArrayLike) -> np.ndarray:
@@ -328,16 +374,19 @@ def project_onto_path(points: np.ndarray, k: int, xy: ArrayLike) -> np.ndarray:
     >>> project_onto_path(pts, 1, (1.3, 0.6)).tolist()
     [1.0, 0.6]
     """
-    xy = np.asarray(xy, dtype=float)
-    best, best_d = points[k], math.inf
-    for a, b in ((k - 1, k), (k, k + 1)):
-        if a < 0 or b >= len(points):
-            continue
-        seg = points[b] - points[a]
-        t = np.dot(xy - points[a], seg) / max(np.dot(seg, seg), 1e-12)
-        t = min(max(float(t), 0.0), 1.0)  # clipped to the segment (np.clip is slow on a float)
-        q = points[a] + t * seg
-        d = float(np.hypot(q[0] - xy[0], q[1] - xy[1]))
+    x, y = np.asarray(xy, dtype=float).reshape(2).tolist()
+    lo = max(k - 1, 0)
+    near = points[lo : k + 2].tolist()  # points k - 1, k, k + 1 where they exist
+    best, best_d = near[k - lo], math.inf
+    # Plain floats (speed): the operations of np.dot on two-vectors, in its order; the
+    # distance stays np.hypot's, which math.hypot does not match to the bit.
+    for a in range(len(near) - 1):
+        (ax, ay), (bx, by) = near[a], near[a + 1]
+        sx, sy = bx - ax, by - ay
+        t = ((x - ax) * sx + (y - ay) * sy) / max(sx * sx + sy * sy, 1e-12)
+        t = min(max(t, 0.0), 1.0)  # clipped to the segment
+        q = (ax + t * sx, ay + t * sy)
+        d = float(np.hypot(q[0] - x, q[1] - y))
         if d < best_d:
             best, best_d = q, d
-    return best
+    return np.array(best, dtype=float)
