@@ -32,7 +32,7 @@ class Buffered:
     ``inputs[i]`` and ``outputs[i]`` hold the nonzeros (column-major) of input/output ``i``.
     Every input and output is bound: the HPIPM interface of CasADi 3.8.2 writes outputs the caller
     did not ask for (a NULL output crashes it) and leaves the buffer's result pointers changed
-    after a solve, so its buffer needs ``rebind_outputs=True`` (about 10 us a call) or every later
+    after a solve, so its buffer needs ``rebind_outputs=True`` (a few us a call) or every later
     solve returns the first solution.
 
     Examples
@@ -51,13 +51,16 @@ class Buffered:
         self._buffer, self._eval = function.buffer()
         self.inputs = [np.zeros(function.nnz_in(i)) for i in range(function.n_in())]
         self.outputs = [np.zeros(function.nnz_out(i)) for i in range(function.n_out())]
+        # The outputs' memoryviews, made once: rebinding (every call, for HPIPM) reuses them.
+        self._views = [(i, memoryview(array)) for i, array in enumerate(self.outputs)]
         for i, array in enumerate(self.inputs):
             self.bind_input(i, array)
         self._bind_outputs()
 
     def _bind_outputs(self) -> None:
-        for i, array in enumerate(self.outputs):
-            self._buffer.set_res(i, memoryview(array))
+        set_res = self._buffer.set_res
+        for i, view in self._views:
+            set_res(i, view)
 
     def bind_input(self, index: int | str, array: np.ndarray) -> None:
         """Read input ``index`` (number or name) from ``array`` (contiguous float64) from now on."""

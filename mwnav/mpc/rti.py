@@ -50,6 +50,7 @@ RTI_DEFAULTS: dict[str, Any] = {
 }
 
 _HPIPM_STATUS = {0: "success", 1: "max_iter", 2: "min_step", 3: "nan"}
+_QP_FAILED = "conic process failed"  # CasADi's error when the QP is not solved (error_on_fail)
 
 
 class RealTimeIteration:
@@ -124,7 +125,8 @@ class RealTimeIteration:
             "ng": [n_path] * horizon + [0],
             "inf": float(opts["inf"]),
             "hpipm": dict(opts["hpipm"]),
-            "error_on_fail": False,
+            # A failed QP raises: cheaper on every solved one than reading the stats' dict.
+            "error_on_fail": True,
         }
         qp = ca.conic("rti_qp", "hpipm", {"h": hess.sparsity(), "a": jac.sparsity()}, qp_opts)
         # The linearisation writes straight into the QP's inputs; the QP's remaining inputs
@@ -158,30 +160,39 @@ class RealTimeIteration:
         status = "rti_step"
         for iteration in range(1, budget + 1):
             self._lin()
-            self._qp()
-            stats = self._qp.stats()
+            try:
+                self._qp()
+            except RuntimeError as err:
+                if _QP_FAILED not in str(err):
+                    raise
+                return self._failed(w, iteration)
             # A finite sum means every entry is finite; only an overflowing sum checks each one.
-            if not stats["success"] or not (math.isfinite(dw.sum()) or np.isfinite(dw).all()):
-                code = int(stats.get("return_status", -1))
-                name = _HPIPM_STATUS.get(code, "unknown")
-                return w.copy(), False, f"qp_failed: hpipm {name} ({code})", iteration
-            alpha = self._merit_step(w, dw) if self.line_search else 1.0
-            w += alpha * dw
-            step = np.abs(dw)
-            size = alpha * float(step.max())
-            # The first control's step: the command sent now (the tail of a shifted guess
-            # always moves when a corner enters the window, so the whole step would not do).
-            command_step = alpha * float(step[self._u0].max())
+            if not (math.isfinite(dw.sum()) or np.isfinite(dw).all()):
+                return self._failed(w, iteration)
+            if self.line_search:
+                alpha = self._merit_step(w, dw)
+                w += alpha * dw
+            else:  # a full step (alpha = 1 exactly: the same sums without the product)
+                alpha = 1.0
+                w += dw
+            size = alpha * float(np.abs(dw).max())
             if size <= self.tol:
                 status = "converged"
                 break
-            if (
-                not cold
-                and iteration >= self.max_iter
-                and (command_step <= self.jump_step or iteration >= self.max_iter_jump)
-            ):
-                break
+            if not cold and iteration >= self.max_iter:
+                if iteration >= self.max_iter_jump:
+                    break
+                # The first control's step: the command sent now (the tail of a shifted guess
+                # always moves when a corner enters the window, so the whole step would not do).
+                if alpha * float(np.abs(dw[self._u0]).max()) <= self.jump_step:
+                    break
         return w.copy(), True, status, iteration
+
+    def _failed(self, w: np.ndarray, iteration: int) -> tuple:
+        """What :meth:`solve` returns when the QP was not solved (or its step is not finite)."""
+        code = int(self._qp.stats().get("return_status", -1))
+        name = _HPIPM_STATUS.get(code, "unknown")
+        return w.copy(), False, f"qp_failed: hpipm {name} ({code})", iteration
 
     def _merit_step(self, w: np.ndarray, dw: np.ndarray) -> float:
         """The step length along ``dw``: 1, or halved until the l1 merit decreases enough.

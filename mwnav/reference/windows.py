@@ -16,7 +16,6 @@ two trackings (Section IV-D5):
 
 from __future__ import annotations
 
-import bisect
 import math
 from typing import TYPE_CHECKING
 
@@ -344,21 +343,24 @@ def resample_window(
         arc.append(total)
     rows = window[: len(arc)].tolist()
     last = len(arc) - 1
-    out = []
+    arc.append(math.inf)  # a sentinel: the walk below stops at the last point
+    out, j = [], 0
     for k in range(horizon):
-        s = min(start + spacing * k, total)  # np.minimum: past the end, the last point
-        j = bisect.bisect_right(arc, s) - 1  # the segment the new point lies on
-        if j < 0:  # before the window (start < 0): its first point, as np.interp has it
-            out.append((rows[0][0], rows[0][1], rows[0][2]))
+        s = start + spacing * k
+        if s > total:  # np.minimum: past the end, the last point
+            s = total
+        if s < 0.0:  # before the window (start < 0): its first point, as np.interp has it
+            out += rows[0]
             continue
-        x0, y0, yaw = rows[j]
-        if j < last and arc[j] != s:  # np.interp: slope * (s - xp[j]) + fp[j]
+        while arc[j + 1] <= s:  # the segment the point lies on (s only grows with k)
+            j += 1
+        x, y, yaw = rows[j]
+        if j < last and arc[j] != s:  # np.interp's slope * (s - xp[j]) + fp[j]
             x1, y1, _ = rows[j + 1]
-            gap = arc[j + 1] - arc[j]
-            x0 = (x1 - x0) / gap * (s - arc[j]) + x0
-            y0 = (y1 - y0) / gap * (s - arc[j]) + y0
-        out.append((x0, y0, yaw))
-    return np.array(out)
+            gap, along = arc[j + 1] - arc[j], s - arc[j]
+            x, y = (x1 - x) / gap * along + x, (y1 - y) / gap * along + y
+        out += (x, y, yaw)
+    return np.array(out).reshape(horizon, 3)  # from a flat list: quicker than from rows
 
 
 def project_onto_path(points: np.ndarray, k: int, xy: ArrayLike) -> np.ndarray:
