@@ -262,12 +262,13 @@ class AdaptiveWeights:
             raise ValueError(f"x_ref_window must have shape (N, 3), got {window.shape}")
         if pose.shape != (3,):
             raise ValueError(f"pose must have shape (3,), got {pose.shape}")
-        # One sum per array: finite sums mean finite entries (the check runs every tick).
+        # One sum for the window: a finite sum means finite entries (the check runs every tick).
         finite = math.isfinite(window.sum()) or np.isfinite(window).all()
-        if not (finite and (math.isfinite(pose.sum()) or np.isfinite(pose).all())):
+        px, py, pose_yaw = pose.tolist()
+        if not (finite and math.isfinite(px) and math.isfinite(py) and math.isfinite(pose_yaw)):
             raise ValueError("x_ref_window and pose must be finite")
         s = self.schedule
-        yaw_error = abs(float(wrap_to_pi(window[0, 2] - pose[2])))
+        yaw_error = abs(wrap_to_pi(float(window[0, 2]) - pose_yaw))
         if isinstance(s, YawHoldSchedule):
             return self._switch(self._yaw_hold_mode(s, yaw_error))
         turning = heading_change(window[:, 2])

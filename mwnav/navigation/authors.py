@@ -230,7 +230,7 @@ def known_map_options(task: Any, config: Any) -> dict:
 
 
 def authors_references(
-    u_ref: np.ndarray, moving: np.ndarray, config: Any, top_speed: float
+    u_ref: np.ndarray, moving: np.ndarray | list[bool], config: Any, top_speed: float
 ) -> dict:
     """Set the authors' reference speeds in ``u_ref``; the stage weights as ``solve`` keywords.
 
@@ -256,6 +256,7 @@ def authors_references(
     """
     if config.speed_reference != "top" and not config.adaptive_horizon:
         return {}  # mwnav's navigator: nothing to compute on its every tick
+    moving = np.asarray(moving, dtype=bool)
     distinct, stage = int(np.count_nonzero(moving)), np.arange(len(moving))
     if config.speed_reference == "top":
         u_ref[:, 0] = np.where(stage < distinct - 1, top_speed, config.end_speed)

@@ -322,19 +322,30 @@ class Navigator:
                 # that point jumps as the robot passes it, and the speed asked for with it.
                 spacing = self.config.cruise_speed * self.mpc.dt
                 here = project_onto_path(self.path.points, self.progress, pose[:2])
-                window = np.vstack([(here[0], here[1], window[0, 2]), window])
-                lead = rejoin_point(pose, here, window[0, 2], self.known_map, radius=self._radius)
-                if lead is not None:  # off the centre line: back to it first (targets.py)
-                    window = np.vstack([lead, window])
-                window = resample_window(window, spacing, horizon, start=spacing)
+                heading = float(window[0, 2])
+                lead = rejoin_point(pose, here, heading, self.known_map, radius=self._radius)
+                # Resampled from [lead-in (off the centre line: back to it first, targets.py),
+                # here, the window], filled in place (np.vstack costs more on a few rows).
+                first = 1 if lead is None else 2
+                rows = np.empty((len(window) + first, 3))
+                rows[first:] = window
+                rows[first - 1] = (here[0], here[1], heading)
+                if lead is not None:
+                    rows[0] = lead
+                window = resample_window(rows, spacing, horizon, start=spacing)
         self.window = window
         # Reference speed along distinct points, zero where the window is padded with its end,
         # and scaled down while the robot faces away from the path: asking for cruise speed
         # while it still has to turn makes it swing wide through the corner into the obstacles.
-        moving = np.r_[True, np.any(np.diff(window[:, :2], axis=0) != 0, axis=1)]
-        facing = max(0.0, math.cos(float(wrap_to_pi(window[0, 2] - pose[2]))))
+        # Plain floats on the window's few rows (speed), the same differences as np.diff's.
+        points = window.tolist()
+        moving = [True]
+        for (x0, y0, _), (x1, y1, _) in zip(points, points[1:], strict=False):
+            moving.append(x1 - x0 != 0 or y1 - y0 != 0)
+        facing = max(0.0, math.cos(wrap_to_pi(points[0][2] - float(pose[2]))))
+        speed = self.config.cruise_speed * facing
         u_ref = np.zeros((horizon, 2))
-        u_ref[:, 0] = np.where(moving, self.config.cruise_speed * facing, 0.0)
+        u_ref[:, 0] = [speed if m else 0.0 for m in moving]
         staged = authors_references(u_ref, moving, self.config, self.robot.max_speed)
         if self.config.tracking == "point":
             u_ref[:] = 0.0  # a point held over the horizon is a state to stop in
@@ -351,7 +362,14 @@ class Navigator:
         except Exception as err:  # a controller's bug must not crash the robot: stop safely
             status, success, u = f"raised {type(err).__name__}: {err}", False, None
         self._solve = (status, success, time.perf_counter() - tic)
-        if success and u is not None and u.ndim == 2 and np.isfinite(u[0]).all():
+        # A finite sum means finite entries (one call, not two); only an overflow checks each.
+        finite = (
+            u is not None
+            and u.ndim == 2
+            and len(u) > 0
+            and (math.isfinite(u[0].sum()) or bool(np.isfinite(u[0]).all()))
+        )
+        if success and finite:
             self._fallbacks, self._failing_since = 0, None
             self._plan = (u, 0)
             return Command(float(u[0, 0]), float(u[0, 1]))
@@ -367,7 +385,7 @@ class Navigator:
             self._log(EventKind.SOLVER_FALLBACK, None, f"{status}: stopping")
             return Command(0.0, 0.0)
         # The solver's own shifted guess if it gave one, else our last good plan shifted.
-        if u is not None and u.ndim == 2 and u.shape[1] == 2 and np.isfinite(u[0]).all():
+        if finite and u.shape[1] == 2:
             self._log(EventKind.SOLVER_FALLBACK, None, f"{status}: shifted previous plan")
             return Command(float(u[0, 0]), float(u[0, 1]))
         if self._plan is not None and self._plan[1] + 1 < len(self._plan[0]):
@@ -386,9 +404,12 @@ class Navigator:
         behind and just ahead makes the speed oscillate from tick to tick.
         """
         points, k = self.path.points, self.progress
-        if k + 1 < len(points) and np.dot(points[k + 1] - points[k], pose[:2] - points[k]) > 0:
-            return k + 1
-        return k
+        if k + 1 >= len(points):
+            return k
+        (ax, ay), (bx, by) = points[k : k + 2].tolist()
+        dx, dy = float(pose[0]) - ax, float(pose[1]) - ay
+        # np.dot of the two-vectors, in plain floats (speed): the same products and sum.
+        return k + 1 if (bx - ax) * dx + (by - ay) * dy > 0 else k
 
     def _is_stuck(self, pose: np.ndarray) -> bool:
         distance = math.dist(pose[:2], self.task.center(self.target))

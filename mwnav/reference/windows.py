@@ -292,7 +292,8 @@ def heading_change(window: ArrayLike) -> float:
     """
     w = np.asarray(window, dtype=float)
     yaw = w[:, 2] if w.ndim == 2 else w
-    return float(np.abs(np.diff(yaw)).sum())
+    # np.diff and .sum() without their Python-level wrappers (this runs every tick).
+    return float(np.add.reduce(np.abs(yaw[1:] - yaw[:-1])))
 
 
 def resample_window(
