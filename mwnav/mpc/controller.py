@@ -213,8 +213,9 @@ class MPC:
         ):
             p = np.concatenate((a, b.ravel(), c.ravel(), d))
             # A finite sum means every entry is finite (NaN and inf propagate); a sum that
-            # overflows takes the slow path, which checks entry by entry.
-            if math.isfinite(p.sum()) and (weights is None or d.min() >= 0):
+            # overflows takes the slow path, which checks entry by entry. (np.add.reduce and a
+            # plain min over five floats: the same answers without numpy's method wrappers.)
+            if math.isfinite(np.add.reduce(p)) and (weights is None or min(d.tolist()) >= 0):
                 return p
         return self._checked_parameters(x0, x_ref, u_ref, weights)
 
@@ -264,8 +265,10 @@ class MPC:
             return np.concatenate([z[NU:], z[-NU:]]), False
         stage = NX + NU  # z = [x0, u0, x1, u1, ..., xN]: drop a stage, repeat the last
         guess = np.concatenate([z[stage:], z[-stage:]])
-        # The pose's yaw may have wrapped by 2*pi since the last plan: follow it.
-        guess[2::stage] += 2 * np.pi * np.rint((x0[2] - guess[2]) / (2 * np.pi))  # rint: round
+        # The pose's yaw may have wrapped by 2*pi since the last plan: follow it. Python's
+        # round is np.rint (half to even) on a finite float, and cheaper on one number.
+        turns = (float(x0[2]) - float(guess[2])) / (2 * np.pi)
+        guess[2::stage] += 2 * np.pi * (round(turns) if math.isfinite(turns) else turns)
         guess[:NX] = x0
         return guess, False
 

@@ -167,7 +167,7 @@ class RealTimeIteration:
                     raise
                 return self._failed(w, iteration)
             # A finite sum means every entry is finite; only an overflowing sum checks each one.
-            if not (math.isfinite(dw.sum()) or np.isfinite(dw).all()):
+            if not (math.isfinite(np.add.reduce(dw)) or np.isfinite(dw).all()):
                 return self._failed(w, iteration)
             if self.line_search:
                 alpha = self._merit_step(w, dw)
@@ -175,7 +175,7 @@ class RealTimeIteration:
             else:  # a full step (alpha = 1 exactly: the same sums without the product)
                 alpha = 1.0
                 w += dw
-            size = alpha * float(np.abs(dw).max())
+            size = alpha * float(np.maximum.reduce(np.abs(dw)))  # .max() less its wrapper
             if size <= self.tol:
                 status = "converged"
                 break

@@ -16,6 +16,8 @@ two trackings (Section IV-D5):
 
 from __future__ import annotations
 
+import bisect
+import itertools
 import math
 from typing import TYPE_CHECKING
 
@@ -328,35 +330,28 @@ def resample_window(
         raise ValueError(f"window must have shape (M, 3), got {window.shape}")
     if not (math.isfinite(spacing) and spacing > 0) or horizon < 1:
         raise ValueError(f"spacing must be > 0 and horizon >= 1, got {spacing} and {horizon}")
-    if not (math.isfinite(start) and math.isfinite(window.sum())):
+    # This runs every tick on a few dozen points: plain floats after one np.hypot (which
+    # math.hypot does not match to the bit), with the operations of np.cumsum (a running sum,
+    # as itertools.accumulate's) and of np.interp.
+    step = window[1:] - window[:-1]  # whole rows: contiguous, quicker than the x, y columns
+    arc = [0.0, *itertools.accumulate(np.hypot(step[:, 0], step[:, 1]).tolist())]
+    total = arc[-1]
+    if not (math.isfinite(total) and math.isfinite(start)):
         raise ValueError("window and start must be finite")
-    # This runs every tick on a few points: plain floats, the operations of np.cumsum and
-    # np.interp on the segment lengths (np.hypot's, which math.hypot does not match to the
-    # bit), and only as far along the window as the last new point reaches.
-    step = window[1:, :2] - window[:-1, :2]
-    lengths = np.hypot(step[:, 0], step[:, 1]).tolist()
-    reach = start + spacing * (horizon - 1)
-    arc, total = [0.0], 0.0
-    for length in lengths:
-        if total > reach:  # every new point lies before this: the rest is never read
-            break
-        total += length
-        arc.append(total)
-    rows = window[: len(arc)].tolist()
-    last = len(arc) - 1
-    arc.append(math.inf)  # a sentinel: the walk below stops at the last point
-    out, j = [], 0
+    reach = min(start + spacing * (horizon - 1), total)  # the farthest new point
+    rows = window[: bisect.bisect_right(arc, reach) + 1].tolist()  # the rows it may read
+    out: list[float] = []
     for k in range(horizon):
         s = start + spacing * k
-        if s > total:  # np.minimum: past the end, the last point
-            s = total
-        if s < 0.0:  # before the window (start < 0): its first point, as np.interp has it
+        if s >= total:  # np.minimum: from here on, the last point (then reach == total)
+            out += rows[-1] * (horizon - k)
+            break
+        j = bisect.bisect_right(arc, s) - 1  # the segment the new point lies on
+        if j < 0:  # before the window (start < 0): its first point, as np.interp has it
             out += rows[0]
             continue
-        while arc[j + 1] <= s:  # the segment the point lies on (s only grows with k)
-            j += 1
         x, y, yaw = rows[j]
-        if j < last and arc[j] != s:  # np.interp's slope * (s - xp[j]) + fp[j]
+        if arc[j] != s:  # np.interp's slope * (s - xp[j]) + fp[j]
             x1, y1, _ = rows[j + 1]
             gap, along = arc[j + 1] - arc[j], s - arc[j]
             x, y = (x1 - x) / gap * along + x, (y1 - y) / gap * along + y
