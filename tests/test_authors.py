@@ -124,6 +124,17 @@ def test_authors_references_set_speeds_and_stage_weights():
     assert (u_ref == 7.0).all()
 
 
+def test_authors_references_take_a_list_of_moving_stages():
+    """The navigator hands ``moving`` over as a list of bools: the same as an array."""
+    config = NavigatorConfig(speed_reference="top", end_speed=-0.1, adaptive_horizon=True)
+    moving = [True, True, True, False, False]
+    a, b = np.zeros((5, 2)), np.zeros((5, 2))
+    from_list = authors_references(a, moving, config, 0.9)
+    from_array = authors_references(b, np.array(moving), config, 0.9)
+    assert a.tolist() == b.tolist() == [[0.9, 0], [0.9, 0], [-0.1, 0], [-0.1, 0], [-0.1, 0]]
+    assert from_list["stage_weights"].tolist() == from_array["stage_weights"].tolist()
+
+
 def _face_hits(n: int) -> tuple[np.ndarray, np.ndarray]:
     """``n`` hits on the face x = 2 m of cell (2, 1), seen from (0.5, 1.5)."""
     return np.full(n, 2.0), np.linspace(1.05, 1.95, n)
