@@ -338,13 +338,18 @@ def resample_window(
     total = arc[-1]
     if not (math.isfinite(total) and math.isfinite(start)):
         raise ValueError("window and start must be finite")
-    reach = min(start + spacing * (horizon - 1), total)  # the farthest new point
-    rows = window[: bisect.bisect_right(arc, reach) + 1].tolist()  # the rows it may read
+    # The rows the points before the end may read: up to the first past the farthest point, or
+    # to the first at the end (a window padded with its last point need not be read on).
+    reach = start + spacing * (horizon - 1)
+    if reach < total:
+        rows = window[: bisect.bisect_right(arc, reach) + 1].tolist()
+    else:
+        rows = window[: bisect.bisect_left(arc, total) + 1].tolist()
     out: list[float] = []
     for k in range(horizon):
         s = start + spacing * k
-        if s >= total:  # np.minimum: from here on, the last point (then reach == total)
-            out += rows[-1] * (horizon - k)
+        if s >= total:  # np.minimum: from here on, the last point
+            out += window[-1].tolist() * (horizon - k)
             break
         j = bisect.bisect_right(arc, s) - 1  # the segment the new point lies on
         if j < 0:  # before the window (start < 0): its first point, as np.interp has it
