@@ -127,7 +127,13 @@ def test_nearest_index_is_numpys(path, x, y, yaw, data):
     k = data.draw(st.integers(0, len(path) - 1))
     on_point = data.draw(st.booleans())  # exact ties: the robot on a path point
     xy = path.points[k] if on_point else (x, y)
-    for options in ({}, {"yaw": yaw}, {"lookahead": 0.3}):
+    for options in (
+        {},
+        {"yaw": yaw},
+        {"lookahead": 0.3},
+        {"lookahead": -1.0},
+        {"lookahead": math.inf},
+    ):
         got = nearest_index(path, xy, min_index=k, **options)
         assert got == numpy_nearest_index(path, xy, min_index=k, **options)
 

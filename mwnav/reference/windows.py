@@ -94,8 +94,9 @@ def nearest_index(
         raise ValueError(f"min_index must be >= 0, got {min_index}")
     if min_index >= m - 1:
         return m - 1
-    arc = path.arc
-    end = int(np.searchsorted(arc, arc[min_index] + lookahead, side="right"))
+    # bisect on the array is np.searchsorted's answer without its call overhead (NaN included:
+    # both put it past the end).
+    end = bisect.bisect_right(path.arc, float(path.arc[min_index]) + lookahead, min_index)
     end = max(end, min_index + 1)
     q = np.asarray(xy, dtype=float).reshape(2)
     qx, qy = q.tolist()
@@ -203,7 +204,7 @@ def reference_window(
     last = m - 1
     turns = path.turn_indices
     if turn_correction and len(turns):
-        k = int(np.searchsorted(turns, start, side="left"))
+        k = bisect.bisect_left(turns, start)  # np.searchsorted's, without its call overhead
         if k < len(turns):
             t = int(turns[k])
             px, py = path.points[t].tolist()
