@@ -347,6 +347,7 @@ def resample_window(
     else:
         rows = window[: bisect.bisect_left(arc, total) + 1].tolist()
     out: list[float] = []
+    segment = -1
     for k in range(horizon):
         s = start + spacing * k
         if s >= total:  # np.minimum: from here on, the last point
@@ -355,13 +356,16 @@ def resample_window(
         j = bisect.bisect_right(arc, s) - 1  # the segment the new point lies on
         if j < 0:  # before the window (start < 0): its first point, as np.interp has it
             out += rows[0]
-            continue
-        x, y, yaw = rows[j]
-        if arc[j] != s:  # np.interp's slope * (s - xp[j]) + fp[j]
-            x1, y1, _ = rows[j + 1]
-            gap, along = arc[j + 1] - arc[j], s - arc[j]
-            x, y = (x1 - x) / gap * along + x, (y1 - y) / gap * along + y
-        out += (x, y, yaw)
+        elif arc[j] == s:  # on a point: np.interp takes the point itself
+            out += rows[j]
+        else:  # np.interp: slope * (s - xp[j]) + fp[j], the slopes once per segment
+            if j != segment:
+                segment = j
+                (x0, y0, yaw), (x1, y1, _) = rows[j], rows[j + 1]
+                a0, gap = arc[j], arc[j + 1] - arc[j]
+                slope_x, slope_y = (x1 - x0) / gap, (y1 - y0) / gap
+            along = s - a0
+            out += (slope_x * along + x0, slope_y * along + y0, yaw)
     return np.array(out).reshape(horizon, 3)  # from a flat list: quicker than from rows
 
 
