@@ -311,6 +311,7 @@ def resample_window(
     of the segment it lies on; past the end the last point is repeated. ``start`` (m) shifts the
     first point along the window: a window that begins at the robot's projection onto the path
     and ``start = spacing`` asks the next state to be one step ahead of where the robot is.
+    Positions or a ``start`` that are not finite are a ValueError.
 
     Examples
     --------
