@@ -35,15 +35,20 @@ __all__ = [
     "LidarScan",
     "boxes_near",
     "cast_boxes",
+    "cast_boxes_all",
     "cast_pymunk",
     "cell_boxes",
     "corrupt_ranges",
+    "ray_spans",
     "wall_boxes",
 ]
 
 # A ray with an exactly zero direction component would make 0 * inf = NaN in the slab test;
 # a tiny stand-in keeps the arithmetic finite and only matters for rays that graze a face.
 _TINY = 1e-300
+_TURN = 2 * math.pi
+# How far (rad) beyond a box's corners a ray is still tested against it, far above round-off.
+_MARGIN = 1e-6
 
 
 @dataclass(frozen=True)
@@ -118,6 +123,52 @@ def wall_boxes(extent: float, thickness: float) -> np.ndarray:
     )
 
 
+def cast_boxes_all(
+    origin: Iterable[float],
+    yaw: float,
+    angles: np.ndarray,
+    boxes: np.ndarray,
+    max_range: float,
+) -> np.ndarray:
+    """Range to the first box along each ray: the slab test on every (box in range, ray) pair.
+
+    The plain version of :func:`cast_boxes` (same parameters, same ranges to the last bit), kept
+    as the readable reference: arrays of shape (boxes, rays), the nearest hit their minimum over
+    the boxes.
+
+    Examples
+    --------
+    >>> from mwnav.sim.lidar import cast_boxes_all
+    >>> boxes = np.array([[2.0, -1.0, 3.0, 1.0]])
+    >>> cast_boxes_all((0.0, 0.0), 0.0, np.array([-1.0, 0.0, 1.0]), boxes, 5.0).round(4)
+    array([inf,  2., inf])
+    """
+    ox, oy = (float(o) for o in origin)
+    theta = yaw + np.asarray(angles, dtype=float)
+    ranges = np.full(theta.shape, np.inf)
+    # Boxes out of reach cannot be hit: drop them first (often half of a paper world).
+    nx = np.clip(ox, boxes[:, 0], boxes[:, 2])
+    ny = np.clip(oy, boxes[:, 1], boxes[:, 3])
+    near = boxes[(nx - ox) ** 2 + (ny - oy) ** 2 <= max_range**2]
+    if len(near) == 0:
+        return ranges
+    dx, dy = np.cos(theta), np.sin(theta)
+    inv_dx = 1.0 / np.where(dx == 0.0, _TINY, dx)
+    inv_dy = 1.0 / np.where(dy == 0.0, _TINY, dy)
+    # Arrays of shape (boxes, rays): numpy runs fastest along the long, contiguous axis (the
+    # rays), and the nearest hit is then an element-wise minimum over the rows.
+    x0, y0, x1, y1 = (near.T - np.array([ox, oy, ox, oy])[:, None])[:, :, None]
+    with np.errstate(over="ignore", invalid="ignore"):  # an axis-parallel ray's 1e300
+        tx1, tx2 = x0 * inv_dx, x1 * inv_dx  # when the ray crosses the x = xmin and xmax lines
+        ty1, ty2 = y0 * inv_dy, y1 * inv_dy
+    t_enter = np.maximum(np.minimum(tx1, tx2), np.minimum(ty1, ty2))
+    t_leave = np.minimum(np.maximum(tx1, tx2), np.maximum(ty1, ty2))
+    hit = (t_enter <= t_leave) & (t_leave >= 0.0)
+    t = np.where(hit, np.maximum(t_enter, 0.0), np.inf).min(axis=0)
+    ranges[t <= max_range] = t[t <= max_range]
+    return ranges
+
+
 def cast_boxes(
     origin: Iterable[float],
     yaw: float,
@@ -148,35 +199,115 @@ def cast_boxes(
 
     Notes
     -----
-    The cost is rays x boxes, so the boxes out of range are dropped first; in a large world
-    :func:`boxes_near` picks the candidates from a grid, so the scan does not even look at the
-    boxes far away. The ranges do not depend on which farther boxes were passed in (the
-    nearest hit is a minimum), to the last bit.
+    A box seen from the scanner covers only the rays between its corners' bearings (a 1 m box
+    3 m away: about a tenth of TIAGo's 667 rays), so each box's slab test runs on those rays
+    alone (:func:`ray_spans` picks them, with a margin far above the round-off of a bearing),
+    and the nearest hit of each ray is the minimum over the (box, ray) pairs left. Every pair
+    dropped is one the slab test calls a miss, and a minimum does not depend on the order of its
+    terms, so the ranges are :func:`cast_boxes_all`'s to the last bit (the tests check it on
+    many worlds). Where the culling does not apply (rays not in increasing order or over more
+    than a turn, an origin in or on a box) :func:`cast_boxes_all` answers.
+
+    The boxes out of range are dropped first; in a large world :func:`boxes_near` picks the
+    candidates from a grid, so the scan does not even look at the boxes far away. The ranges do
+    not depend on which farther boxes were passed in.
     """
     ox, oy = (float(o) for o in origin)
     theta = yaw + np.asarray(angles, dtype=float)
-    ranges = np.full(theta.shape, np.inf)
-    # Boxes out of reach cannot be hit: drop them first (often half of a paper world).
-    nx = np.clip(ox, boxes[:, 0], boxes[:, 2])
-    ny = np.clip(oy, boxes[:, 1], boxes[:, 3])
-    near = boxes[(nx - ox) ** 2 + (ny - oy) ** 2 <= max_range**2]
-    if len(near) == 0:
-        return ranges
-    dx, dy = np.cos(theta), np.sin(theta)
-    inv_dx = 1.0 / np.where(dx == 0.0, _TINY, dx)
-    inv_dy = 1.0 / np.where(dy == 0.0, _TINY, dy)
-    # Arrays of shape (boxes, rays): numpy runs fastest along the long, contiguous axis (the
-    # 667 rays), and the nearest hit is then an element-wise minimum over the rows.
-    x0, y0, x1, y1 = (near.T - np.array([ox, oy, ox, oy])[:, None])[:, :, None]
+    # Few numpy calls on rows of numbers: the scan runs every tick, and a numpy call costs a
+    # microsecond or more however short its array. Rows xmin, ymin, xmax, ymax seen from the
+    # scanner, so that the x and y halves are contiguous (2, B) blocks.
+    rel = np.subtract(boxes.T, np.array([[ox], [oy], [ox], [oy]]), order="C")
+    # Each box's point nearest the scanner: the same squares and sum as cast_boxes_all's.
+    gap = np.square(np.minimum(np.maximum(0.0, rel[:2]), rel[2:]))
+    d2 = gap[0] + gap[1]
+    if not (d2.all() and _increasing_within_a_turn(theta)):  # 0: the scanner in or on a box
+        return cast_boxes_all(origin, yaw, angles, boxes, max_range)
+    rel = np.compress(d2 <= max_range**2, rel, axis=1)
+    if rel.shape[1] == 0:
+        return np.full(theta.shape, np.inf)
+    d = np.empty((2, len(theta)))
+    np.cos(theta, out=d[0])
+    np.sin(theta, out=d[1])
+    inv = 1.0 / np.where(d == 0.0, _TINY, d)  # rows 1/dx and 1/dy
+    box, ray = ray_spans(rel.T, theta)
+    pair = np.take(rel, box, axis=1)  # (4, pairs)
+    inv = np.take(inv, ray, axis=1)  # (2, pairs)
     with np.errstate(over="ignore", invalid="ignore"):  # an axis-parallel ray's 1e300
-        tx1, tx2 = x0 * inv_dx, x1 * inv_dx  # when the ray crosses the x = xmin and xmax lines
-        ty1, ty2 = y0 * inv_dy, y1 * inv_dy
-    t_enter = np.maximum(np.minimum(tx1, tx2), np.minimum(ty1, ty2))
-    t_leave = np.minimum(np.maximum(tx1, tx2), np.maximum(ty1, ty2))
+        t1 = pair[:2] * inv  # when the ray crosses the x = xmin and y = ymin lines
+        t2 = pair[2:] * inv  # and the x = xmax and y = ymax lines
+    near, far = np.minimum(t1, t2), np.maximum(t1, t2)
+    t_enter = np.maximum(near[0], near[1])
+    t_leave = np.minimum(far[0], far[1])
     hit = (t_enter <= t_leave) & (t_leave >= 0.0)
-    t = np.where(hit, np.maximum(t_enter, 0.0), np.inf).min(axis=0)
-    ranges[t <= max_range] = t[t <= max_range]
+    t = np.where(hit, np.maximum(t_enter, 0.0), np.inf)
+    ranges = np.full(theta.shape, np.inf)
+    np.minimum.at(ranges, ray, t)  # each ray's nearest hit, whatever the order of the pairs
+    ranges[ranges > max_range] = np.inf
     return ranges
+
+
+def ray_spans(rel: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The (box, ray) pairs whose ray may hit the box: ray directions between its corners.
+
+    Parameters
+    ----------
+    rel : numpy.ndarray, shape (B, 4)
+        Boxes ``(xmin, ymin, xmax, ymax)`` relative to the scanner, none containing it or
+        touching it (such a box subtends half a turn or more).
+    theta : numpy.ndarray, shape (R,)
+        Ray directions (rad, world frame), non-decreasing, spanning at most a full turn.
+
+    Returns
+    -------
+    box, ray : numpy.ndarray of int, shape (P,)
+        Pair ``p`` is box ``box[p]`` and ray ``ray[p]``; a box's rays are those whose direction
+        (up to whole turns) is in its corners' angular interval widened by ``1e-6`` rad each side.
+
+    Examples
+    --------
+    A unit box 2 m ahead covers the bearings -0.245..0.245 rad: the middle three rays. One
+    behind the scanner covers pi +- 0.245 rad: the last ray (3.2 rad) and the first (-3 rad,
+    3.28 rad a turn on):
+
+    >>> from mwnav.sim.lidar import ray_spans
+    >>> rel = np.array([[2.0, -0.5, 3.0, 0.5], [-3.0, -0.5, -2.0, 0.5]])
+    >>> theta = np.array([-3.0, -0.3, -0.2, 0.0, 0.2, 0.3, 3.2])
+    >>> box, ray = ray_spans(rel, theta)
+    >>> box.tolist(), ray.tolist()
+    ([0, 0, 0, 1, 1], [2, 3, 4, 6, 0])
+    """
+    # The bearings of the four corners, (4, B), as offsets from half a turn before the first
+    # one's: a box that does not touch the scanner subtends less than half a turn, so the offsets
+    # wrap into (0, 2 pi) without ambiguity, also for a box across the +-pi cut of arctan2.
+    x, y = rel[:, ::2].T, rel[:, 1::2].T
+    bearing = np.arctan2(y[:, None], x[None, :]).reshape(4, -1)
+    ref = bearing[0] - np.pi
+    offset = (bearing - ref) % _TURN
+    # The interval from the smallest to the largest offset, measured from the first ray (the
+    # reference moved into [0, 2 pi) from it), widened by a margin: the slab test decides a ray
+    # that grazes a corner by round-off (about 1e-15 rad); 1e-6 rad keeps every such ray.
+    ends = np.array([offset.min(axis=0), offset.max(axis=0)]) + (ref - theta[0]) % _TURN
+    ends += [[-_MARGIN], [_MARGIN]]
+    # The rays, then the same rays a turn on: each interval is one run of indices in there.
+    u = theta - theta[0]
+    first, last = np.searchsorted(np.concatenate([u, u + _TURN]), ends)
+    count = last - first
+    box = np.repeat(np.arange(len(rel)), count)
+    # The indices of every run, one run after the other: a running count minus where each run
+    # starts in it (the sum of the counts before it, less its first index).
+    ray = np.arange(len(box)) - np.repeat(np.cumsum(count) - last, count)
+    return box, ray % len(theta)
+
+
+def _increasing_within_a_turn(theta: np.ndarray) -> bool:
+    # What ray_spans needs of the ray directions (a scanner's angles always are).
+    return (
+        theta.ndim == 1
+        and len(theta) > 0
+        and theta[-1] - theta[0] <= _TURN
+        and bool(np.greater_equal(theta[1:], theta[:-1]).all())
+    )
 
 
 def boxes_near(
