@@ -229,21 +229,24 @@ def cast_boxes(
     d = np.empty((2, len(theta)))
     np.cos(theta, out=d[0])
     np.sin(theta, out=d[1])
-    inv = 1.0 / np.where(d == 0.0, _TINY, d)  # rows 1/dx and 1/dy
-    box, ray = ray_spans(rel.T, theta)
-    pair = np.take(rel, box, axis=1)  # (4, pairs)
+    if not d.all():  # an exactly axis-parallel ray (rare): cast_boxes_all's stand-in
+        d[d == 0.0] = _TINY
+    inv = 1.0 / d  # rows 1/dx and 1/dy
+    count, ray = ray_spans(rel.T, theta)
+    pair = np.repeat(rel, count, axis=1)  # (4, pairs): box k's corners count[k] times
     inv = np.take(inv, ray, axis=1)  # (2, pairs)
     with np.errstate(over="ignore", invalid="ignore"):  # an axis-parallel ray's 1e300
         t1 = pair[:2] * inv  # when the ray crosses the x = xmin and y = ymin lines
         t2 = pair[2:] * inv  # and the x = xmax and y = ymax lines
     near, far = np.minimum(t1, t2), np.maximum(t1, t2)
-    t_enter = np.maximum(near[0], near[1])
+    t_enter = np.maximum(np.maximum(near[0], near[1]), 0.0)
     t_leave = np.minimum(far[0], far[1])
-    hit = (t_enter <= t_leave) & (t_leave >= 0.0)
-    t = np.where(hit, np.maximum(t_enter, 0.0), np.inf)
+    # cast_boxes_all's test in two calls fewer: "t_enter <= t_leave and t_leave >= 0" is
+    # "max(t_enter, 0) <= t_leave" (no NaN here), and a hit beyond max_range reads inf anyway.
+    np.minimum(t_leave, max_range, out=t_leave)
+    t = np.where(t_enter <= t_leave, t_enter, np.inf)
     ranges = np.full(theta.shape, np.inf)
     np.minimum.at(ranges, ray, t)  # each ray's nearest hit, whatever the order of the pairs
-    ranges[ranges > max_range] = np.inf
     return ranges
 
 
@@ -260,9 +263,12 @@ def ray_spans(rel: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarra
 
     Returns
     -------
-    box, ray : numpy.ndarray of int, shape (P,)
-        Pair ``p`` is box ``box[p]`` and ray ``ray[p]``; a box's rays are those whose direction
-        (up to whole turns) is in its corners' angular interval widened by ``1e-6`` rad each side.
+    count : numpy.ndarray of int, shape (B,)
+        How many rays each box may be hit by.
+    ray : numpy.ndarray of int, shape (sum(count),)
+        Those rays, box after box: box 0's ``count[0]`` rays first. A box's rays are those whose
+        direction (up to whole turns) is in its corners' angular interval, widened by ``1e-6``
+        rad each side.
 
     Examples
     --------
@@ -273,9 +279,9 @@ def ray_spans(rel: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarra
     >>> from mwnav.sim.lidar import ray_spans
     >>> rel = np.array([[2.0, -0.5, 3.0, 0.5], [-3.0, -0.5, -2.0, 0.5]])
     >>> theta = np.array([-3.0, -0.3, -0.2, 0.0, 0.2, 0.3, 3.2])
-    >>> box, ray = ray_spans(rel, theta)
-    >>> box.tolist(), ray.tolist()
-    ([0, 0, 0, 1, 1], [2, 3, 4, 6, 0])
+    >>> count, ray = ray_spans(rel, theta)
+    >>> count.tolist(), ray.tolist()
+    ([3, 2], [2, 3, 4, 6, 0])
     """
     # The bearings of the four corners, (4, B), as offsets from half a turn before the first
     # one's: a box that does not touch the scanner subtends less than half a turn, so the offsets
@@ -287,17 +293,21 @@ def ray_spans(rel: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarra
     # The interval from the smallest to the largest offset, measured from the first ray (the
     # reference moved into [0, 2 pi) from it), widened by a margin: the slab test decides a ray
     # that grazes a corner by round-off (about 1e-15 rad); 1e-6 rad keeps every such ray.
-    ends = np.array([offset.min(axis=0), offset.max(axis=0)]) + (ref - theta[0]) % _TURN
-    ends += [[-_MARGIN], [_MARGIN]]
+    shift = (ref - theta[0]) % _TURN
+    lo = offset.min(axis=0) + shift
+    hi = offset.max(axis=0) + shift
     # The rays, then the same rays a turn on: each interval is one run of indices in there.
     u = theta - theta[0]
-    first, last = np.searchsorted(np.concatenate([u, u + _TURN]), ends)
+    turned = np.concatenate([u, u + _TURN])
+    first = np.searchsorted(turned, lo - _MARGIN)
+    last = np.searchsorted(turned, hi + _MARGIN)
     count = last - first
-    box = np.repeat(np.arange(len(rel)), count)
     # The indices of every run, one run after the other: a running count minus where each run
     # starts in it (the sum of the counts before it, less its first index).
-    ray = np.arange(len(box)) - np.repeat(np.cumsum(count) - last, count)
-    return box, ray % len(theta)
+    total = np.cumsum(count)
+    ray = np.arange(total[-1] if len(total) else 0) - np.repeat(total - last, count)
+    ray %= len(theta)  # a turn on: the same ray
+    return count, ray
 
 
 def _increasing_within_a_turn(theta: np.ndarray) -> bool:
@@ -331,9 +341,11 @@ def boxes_near(
     i0 = max(math.floor((ox - reach) / cell_size) - 1, 0)
     j0 = max(math.floor((oy - reach) / cell_size) - 1, 0)
     i1, j1 = math.floor((ox + reach) / cell_size) + 2, math.floor((oy + reach) / cell_size) + 2
-    i, j = np.nonzero(occupied[i0:i1, j0:j1])  # slicing stops at the grid's end by itself
-    ij = np.column_stack([i + i0, j + j0]).astype(float)
-    return np.column_stack([ij * cell_size, (ij + 1) * cell_size])
+    # The cells' indices, then their corners: the same products as cell_boxes' (integers are
+    # exact in floats), in few numpy calls.
+    ij = np.argwhere(occupied[i0:i1, j0:j1]) + (i0, j0)  # slicing stops at the grid's end
+    size = float(cell_size)
+    return np.concatenate([ij * size, (ij + 1) * size], axis=1)
 
 
 def cast_pymunk(
