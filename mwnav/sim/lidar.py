@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from contextlib import nullcontext
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,6 +50,8 @@ _TINY = 1e-300
 _TURN = 2 * math.pi
 # How far (rad) beyond a box's corners a ray is still tested against it, far above round-off.
 _MARGIN = 1e-6
+_WIDEN = np.array([[-_MARGIN], [_MARGIN]])
+_WIDEN.flags.writeable = False
 
 
 @dataclass(frozen=True)
@@ -229,20 +232,22 @@ def cast_boxes(
     d = np.empty((2, len(theta)))
     np.cos(theta, out=d[0])
     np.sin(theta, out=d[1])
-    if not d.all():  # an exactly axis-parallel ray (rare): cast_boxes_all's stand-in
-        d[d == 0.0] = _TINY
-    inv = 1.0 / d  # rows 1/dx and 1/dy
     count, ray = ray_spans(rel.T, theta)
     pair = np.repeat(rel, count, axis=1)  # (4, pairs): box k's corners count[k] times
-    inv = np.take(inv, ray, axis=1)  # (2, pairs)
-    with np.errstate(over="ignore", invalid="ignore"):  # an axis-parallel ray's 1e300
+    # A ray (almost) along an axis: 1/dx near 1e300 may overflow below (rare; cast_boxes_all's
+    # stand-in for 0). Otherwise the products stay far from the largest float.
+    axis_parallel = np.abs(d).min() < 1e-150
+    with np.errstate(over="ignore", invalid="ignore") if axis_parallel else nullcontext():
+        if axis_parallel:
+            d[d == 0.0] = _TINY
+        inv = np.take(1.0 / d, ray, axis=1)  # rows 1/dx and 1/dy of each pair
         t1 = pair[:2] * inv  # when the ray crosses the x = xmin and y = ymin lines
         t2 = pair[2:] * inv  # and the x = xmax and y = ymax lines
     near, far = np.minimum(t1, t2), np.maximum(t1, t2)
     t_enter = np.maximum(np.maximum(near[0], near[1]), 0.0)
     t_leave = np.minimum(far[0], far[1])
     # cast_boxes_all's test in two calls fewer: "t_enter <= t_leave and t_leave >= 0" is
-    # "max(t_enter, 0) <= t_leave" (no NaN here), and a hit beyond max_range reads inf anyway.
+    # "max(t_enter, 0) <= t_leave" (a NaN fails both), and a hit beyond max_range reads inf.
     np.minimum(t_leave, max_range, out=t_leave)
     t = np.where(t_enter <= t_leave, t_enter, np.inf)
     ranges = np.full(theta.shape, np.inf)
@@ -293,14 +298,14 @@ def ray_spans(rel: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarra
     # The interval from the smallest to the largest offset, measured from the first ray (the
     # reference moved into [0, 2 pi) from it), widened by a margin: the slab test decides a ray
     # that grazes a corner by round-off (about 1e-15 rad); 1e-6 rad keeps every such ray.
-    shift = (ref - theta[0]) % _TURN
-    lo = offset.min(axis=0) + shift
-    hi = offset.max(axis=0) + shift
+    ends = np.empty((2, len(rel)))
+    offset.min(axis=0, out=ends[0])
+    offset.max(axis=0, out=ends[1])
+    ends += (ref - theta[0]) % _TURN
+    ends += _WIDEN
     # The rays, then the same rays a turn on: each interval is one run of indices in there.
     u = theta - theta[0]
-    turned = np.concatenate([u, u + _TURN])
-    first = np.searchsorted(turned, lo - _MARGIN)
-    last = np.searchsorted(turned, hi + _MARGIN)
+    first, last = np.searchsorted(np.concatenate([u, u + _TURN]), ends)
     count = last - first
     # The indices of every run, one run after the other: a running count minus where each run
     # starts in it (the sum of the counts before it, less its first index).
