@@ -193,8 +193,12 @@ def test_boxes_near_returns_cell_boxes_floats_for_any_cell_size():
         every = cell_boxes(world.obstacles, cell_size)
         near = boxes_near(occupied, cell_size, (4.2 * cell_size, 5.7 * cell_size), 2.0 * cell_size)
         assert near.dtype == np.float64 and near.shape[1] == 4
-        rows = {tuple(b) for b in every}
-        assert all(tuple(b) in rows for b in near)  # the very same numbers
+        # the very same numbers, in the same (row-major) order, for every cell near enough
+        got = [tuple(b) for b in near]
+        assert got == [tuple(b) for b in every if tuple(b) in set(got)]
+        centre = (every[:, :2] + every[:, 2:]) / 2 - (4.2 * cell_size, 5.7 * cell_size)
+        within = np.abs(centre).max(axis=1) < 3 * cell_size
+        assert within.sum() > 5 and all(tuple(b) in set(got) for b in every[within])
         centre = (near[:, :2] + near[:, 2:]) / 2
         assert np.all(np.abs(centre - (4.2 * cell_size, 5.7 * cell_size)) < 4 * cell_size)
     empty = np.zeros((5, 5), dtype=bool)

@@ -346,11 +346,15 @@ def boxes_near(
     i0 = max(math.floor((ox - reach) / cell_size) - 1, 0)
     j0 = max(math.floor((oy - reach) / cell_size) - 1, 0)
     i1, j1 = math.floor((ox + reach) / cell_size) + 2, math.floor((oy + reach) / cell_size) + 2
-    # The cells' indices, then their corners: the same products as cell_boxes' (integers are
-    # exact in floats), in few numpy calls.
-    ij = np.argwhere(occupied[i0:i1, j0:j1]) + (i0, j0)  # slicing stops at the grid's end
-    size = float(cell_size)
-    return np.concatenate([ij * size, (ij + 1) * size], axis=1)
+    i, j = np.nonzero(occupied[i0:i1, j0:j1])  # slicing stops at the grid's end by itself
+    # The corners' cell indices (integers are exact in floats), times the cell size: the same
+    # products as cell_boxes', in few numpy calls (this runs every tick).
+    boxes = np.empty((len(i), 4))
+    boxes[:, ::2] = i[:, None]
+    boxes[:, 1::2] = j[:, None]
+    boxes += (i0, j0, i0 + 1, j0 + 1)
+    boxes *= float(cell_size)
+    return boxes
 
 
 def cast_pymunk(
