@@ -156,8 +156,9 @@ def cast_boxes_all(
     if len(near) == 0:
         return ranges
     dx, dy = np.cos(theta), np.sin(theta)
-    inv_dx = 1.0 / np.where(dx == 0.0, _TINY, dx)
-    inv_dy = 1.0 / np.where(dy == 0.0, _TINY, dy)
+    with np.errstate(over="ignore"):  # a direction below 1e-308 (a yaw of 1e-310): inf
+        inv_dx = 1.0 / np.where(dx == 0.0, _TINY, dx)
+        inv_dy = 1.0 / np.where(dy == 0.0, _TINY, dy)
     # Arrays of shape (boxes, rays): numpy runs fastest along the long, contiguous axis (the
     # rays), and the nearest hit is then an element-wise minimum over the rows.
     x0, y0, x1, y1 = (near.T - np.array([ox, oy, ox, oy])[:, None])[:, :, None]
