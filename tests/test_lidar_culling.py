@@ -116,6 +116,7 @@ def test_awkward_cases_equal_all_pairs():
         ((-3.0, 0.0), 0.0, np.array([[-2.0, -1.0, -1.0, 0.0], [-2.0, 0.0, -1.0, 1.0]])),
         ((2.0, 0.0), 0.0, np.array([[-1.0, -1.0, 1.0, 1.0]])),  # a box behind, across +-pi
         ((0.0, 0.0), 123456.789, unit),  # a yaw many turns away
+        ((0.3, 0.1), 1e12 + 0.25, unit),  # so many that a bearing's round-off is large
     ]
     for k, (origin, yaw, boxes) in enumerate(cases):
         for a in (angles, angles[:361], np.array([0.0]), np.array([-math.pi, 0.0, math.pi])):
@@ -123,6 +124,19 @@ def test_awkward_cases_equal_all_pairs():
             assert _same_bits(cast_boxes(origin, yaw, a, boxes, 6.0), ref), (k, len(a))
     inside = cast_boxes((1.5, 0.0), 1.0, angles, unit, 6.0)
     assert np.all(inside == 0.0)
+
+
+@pytest.mark.parametrize("decades", [(0, 6), (6, 16)])
+def test_yaws_many_turns_away_equal_all_pairs(decades):
+    """Up to 1e6 rad the culling holds; beyond, round-off would reach its margin: all pairs."""
+    rng = np.random.default_rng(decades[0])
+    angles = LidarConfig().angles()
+    for k in range(300):
+        boxes = _random_boxes(rng, 10, 4.0)
+        origin = rng.uniform(-3, 3, 2)
+        yaw = float(10 ** rng.uniform(*decades) * rng.choice([-1, 1]))
+        ref = cast_boxes_all(origin, yaw, angles, boxes, 6.0)
+        assert _same_bits(cast_boxes(origin, yaw, angles, boxes, 6.0), ref), (k, yaw)
 
 
 def test_rays_out_of_order_or_over_a_turn_fall_back_to_all_pairs():

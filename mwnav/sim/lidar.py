@@ -1,11 +1,13 @@
-"""A 2-D LiDAR like TIAGo's: settings, scans, and two ray casters that agree.
+"""A 2-D LiDAR like TIAGo's: settings, scans, and ray casters that agree.
 
 The world is made of axis-aligned boxes (obstacle cells and the four walls), so a ray's first hit
 can be found for every ray and every box at once with the *slab method*: a ray enters a box when
 it has entered both the x slab and the y slab, and leaves it when it leaves either.
-:func:`cast_boxes` does this with numpy arrays of shape (boxes, rays). :func:`cast_pymunk` asks
-pymunk instead, one ``segment_query_first`` per ray; a test shows the two agree, so the fast one
-can be trusted.
+:func:`cast_boxes_all` does this with numpy arrays of shape (boxes, rays), the plain version.
+:func:`cast_boxes`, the simulator's, gets the same ranges to the last bit from far fewer pairs:
+a box can only be hit by the rays between its corners' bearings (:func:`ray_spans`).
+:func:`cast_pymunk` asks pymunk instead, one ``segment_query_first`` per ray; tests show the three
+agree, so the fast one can be trusted.
 
 Examples
 --------
@@ -210,7 +212,8 @@ def cast_boxes(
     dropped is one the slab test calls a miss, and a minimum does not depend on the order of its
     terms, so the ranges are :func:`cast_boxes_all`'s to the last bit (the tests check it on
     many worlds). Where the culling does not apply (rays not in increasing order or over more
-    than a turn, an origin in or on a box) :func:`cast_boxes_all` answers.
+    than a turn, an origin in or on a box, directions a million radians or more from 0),
+    :func:`cast_boxes_all` answers.
 
     The boxes out of range are dropped first; in a large world :func:`boxes_near` picks the
     candidates from a grid, so the scan does not even look at the boxes far away. The ranges do
@@ -225,7 +228,7 @@ def cast_boxes(
     # Each box's point nearest the scanner: the same squares and sum as cast_boxes_all's.
     gap = np.square(np.minimum(np.maximum(0.0, rel[:2]), rel[2:]))
     d2 = gap[0] + gap[1]
-    if not (d2.all() and _increasing_within_a_turn(theta)):  # 0: the scanner in or on a box
+    if not (d2.all() and _cullable(theta)):  # d2 = 0: the scanner is in or on a box
         return cast_boxes_all(origin, yaw, angles, boxes, max_range)
     rel = np.compress(d2 <= max_range**2, rel, axis=1)
     if rel.shape[1] == 0:
@@ -316,11 +319,15 @@ def ray_spans(rel: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return count, ray
 
 
-def _increasing_within_a_turn(theta: np.ndarray) -> bool:
-    # What ray_spans needs of the ray directions (a scanner's angles always are).
+def _cullable(theta: np.ndarray) -> bool:
+    # What ray_spans needs of the ray directions (a scanner's always are): increasing, within a
+    # turn, and not so far from 0 (many turns) that the round-off of a bearing minus a direction
+    # (about 1e-16 of it, plus 2 pi's own round-off times the turns) could reach the margin.
     return (
         theta.ndim == 1
         and len(theta) > 0
+        and -1e6 < theta[0]
+        and theta[-1] < 1e6
         and theta[-1] - theta[0] <= _TURN
         and bool(np.greater_equal(theta[1:], theta[:-1]).all())
     )
