@@ -139,6 +139,18 @@ def test_yaws_many_turns_away_equal_all_pairs(decades):
         assert _same_bits(cast_boxes(origin, yaw, angles, boxes, 6.0), ref), (k, yaw)
 
 
+@pytest.mark.filterwarnings("error")  # no overflow or 0 * inf on the way
+@pytest.mark.parametrize("yaw", [0.0, -0.0, 5e-324, -1e-310, 1e-200, 1e-100, math.pi / 2])
+def test_directions_at_or_next_to_an_axis_equal_all_pairs(yaw):
+    angles = LidarConfig(n_rays=667).angles()
+    boxes = np.array([[1.0, 0.0, 2.0, 1.0], [1.0, -1.0, 2.0, 0.0], [-2.0, 0.5, -1.0, 1.5]])
+    for origin in ((0.0, 0.0), (0.0, 0.5), (0.5, 1.0), (3.0, 0.0)):
+        for shift in (0.0, -angles[333], -angles[0]):  # a ray at exactly 0 or the first one
+            ref = cast_boxes_all(origin, yaw + shift, angles, boxes, 6.0)
+            got = cast_boxes(origin, yaw + shift, angles, boxes, 6.0)
+            assert _same_bits(got, ref), (origin, shift)
+
+
 def test_rays_out_of_order_or_over_a_turn_fall_back_to_all_pairs():
     rng = np.random.default_rng(5)
     for k in range(30):

@@ -239,8 +239,11 @@ def cast_boxes(
     count, ray = ray_spans(rel.T, theta)
     pair = np.repeat(rel, count, axis=1)  # (4, pairs): box k's corners count[k] times
     # A ray (almost) along an axis: 1/dx near 1e300 may overflow below (rare; cast_boxes_all's
-    # stand-in for 0). Otherwise the products stay far from the largest float.
-    axis_parallel = np.abs(d).min() < 1e-150
+    # stand-in for 0). Otherwise the products stay far from the largest float. Within a million
+    # radians no float is nearer than 1e-18 to a nonzero multiple of pi/2, so only a direction
+    # next to 0 has a component below 1e-150: look at the rays on either side of 0.
+    k = int(np.searchsorted(theta, 0.0))
+    axis_parallel = min(abs(theta[max(k - 1, 0)]), abs(theta[min(k, len(theta) - 1)])) < 1e-150
     with np.errstate(over="ignore", invalid="ignore") if axis_parallel else nullcontext():
         if axis_parallel:
             d[d == 0.0] = _TINY
@@ -308,8 +311,10 @@ def ray_spans(rel: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarra
     ends += (ref - theta[0]) % _TURN
     ends += _WIDEN
     # The rays, then the same rays a turn on: each interval is one run of indices in there.
-    u = theta - theta[0]
-    first, last = np.searchsorted(np.concatenate([u, u + _TURN]), ends)
+    turned = np.empty(2 * len(theta))
+    np.subtract(theta, theta[0], out=turned[: len(theta)])
+    np.add(turned[: len(theta)], _TURN, out=turned[len(theta) :])
+    first, last = np.searchsorted(turned, ends)
     count = last - first
     # The indices of every run, one run after the other: a running count minus where each run
     # starts in it (the sum of the counts before it, less its first index).
