@@ -15,10 +15,10 @@ Two errata of the paper are fixed here (notebook 04 measures both; the README li
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from typing import Any
 
-import casadi as ca
 import numpy as np
 
 from mwnav import checks
@@ -90,7 +90,10 @@ class DiffDrive:
 
 
 def _is_symbolic(*values: Any) -> bool:
-    return any(isinstance(v, ca.SX | ca.MX | ca.DM) for v in values)
+    # Without CasADi loaded there is no CasADi expression: the model then needs only numpy, and
+    # the settings that name its integrators (the command line's choices) load no solver.
+    ca = sys.modules.get("casadi")
+    return ca is not None and any(isinstance(v, ca.SX | ca.MX | ca.DM) for v in values)
 
 
 def unicycle(x: Any, u: Any) -> Any:
@@ -114,6 +117,8 @@ def unicycle(x: Any, u: Any) -> Any:
     array([0. , 1. , 0.5])
     """
     if _is_symbolic(x, u):
+        import casadi as ca
+
         return ca.vertcat(u[0] * ca.cos(x[2]), u[0] * ca.sin(x[2]), u[1])
     x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
     return np.array([u[0] * np.cos(x[2]), u[0] * np.sin(x[2]), u[1]])

@@ -305,18 +305,8 @@ HEAVY = ("casadi", "pymunk", "networkx", "scipy", "mwnav.experiments.runner")
 # mwnav.mpc.config's SOLVERS, and that module is the MPC's (CasADi); these commands build their
 # parsers in modules that import their work. Nothing else may load before the input is checked.
 STILL_LOADS = {
-    ("run", "--help"): {"casadi"},
-    ("run", "--solver"): {"casadi"},
-    ("bench soak", "--help"): {"casadi"},
-    ("bench mpc", "--help"): {"casadi"},
-    ("bench mpc", "--bogus-flag"): {"casadi"},
-    ("bench mission", "--help"): {"casadi"},
-    ("bench mission", "--bogus-flag"): {"casadi"},
-    ("bench compare", "--help"): {"casadi"},
-    ("bench compare", "--bogus-flag"): {"casadi"},
-    ("bench irsim", "--help"): {"casadi", "pymunk"},  # it times pymunk beside ir-sim
-    ("bench irsim", "--bogus-flag"): {"casadi", "pymunk"},
-    ("table1", "--help"): {"casadi"},
+    ("bench irsim", "--help"): {"pymunk"},  # it times pymunk beside ir-sim
+    ("bench irsim", "--bogus-flag"): {"pymunk"},
 }
 # Modules of these commands import the experiments' runner (numpy and the standard library; no
 # worker starts); run, bench soak and grade must not even load it before the input is checked.

@@ -40,7 +40,8 @@ def test_the_re_exported_names_and_subpackages_load_on_first_use():
     import mwnav
 
     assert set(mwnav.__all__) <= set(dir(mwnav))
-    assert _loaded_after("import mwnav\nmwnav.MPCConfig") == ["casadi"]
+    assert _loaded_after("import mwnav\nmwnav.MPCConfig") == []  # settings need no solver
+    assert _loaded_after("import mwnav\nmwnav.MPC") == ["casadi"]
     assert mwnav.MPC.__module__ == "mwnav.mpc.controller"
     assert mwnav.sim.Simulator.__name__ == "Simulator"  # a subpackage, on first use
     assert mwnav.mpc.MPCConfig is mwnav.MPCConfig

@@ -18,8 +18,9 @@ from dataclasses import replace
 
 import numpy as np
 
+import mwnav.mpc
 from mwnav.arguments import command_parser, int_range
-from mwnav.mpc import MPC, MPCConfig
+from mwnav.mpc import MPCConfig  # the settings only: mwnav.mpc.MPC loads CasADi when first built
 from mwnav.robot import step
 
 V_REF, DT, SETTLE = 0.5, 0.15, 5
@@ -34,7 +35,7 @@ def l_path(spacing: float = V_REF * DT) -> np.ndarray:
 def tracking_problems(horizon: int, ticks: int) -> tuple[list, np.ndarray]:
     """The closed-loop sequence of (x0, x_ref, u_ref) under IPOPT, and IPOPT's first controls."""
     path, index = l_path(), 0
-    mpc = MPC(MPCConfig(horizon=horizon, dt=DT, solver_options={"ipopt.tol": 1e-10}))
+    mpc = mwnav.mpc.MPC(MPCConfig(horizon=horizon, dt=DT, solver_options={"ipopt.tol": 1e-10}))
     pose, problems, controls = np.array([0.0, 0.05, 0.0]), [], []
     u_ref = np.tile([V_REF, 0.0], (horizon, 1))
     for _ in range(ticks):
@@ -73,7 +74,7 @@ def configurations(jit: bool) -> list[tuple[str, MPCConfig]]:
 
 def measure(config: MPCConfig, problems: list, reference: np.ndarray, repeats: int) -> dict:
     start = time.perf_counter()
-    mpc = MPC(config)
+    mpc = mwnav.mpc.MPC(config)
     build = time.perf_counter() - start
     times, iterations, error, failures = [], [], 0.0, 0
     for _ in range(repeats):

@@ -24,21 +24,28 @@ from mwnav.lazy import lazy_exports
 _WHERE = {
     "Buffered": "casadi_tools",
     "compile_cached": "casadi_tools",
-    "merge_options": "casadi_tools",
+    "merge_options": "config",
     "SHOOTINGS": "config",
     "SOLVERS": "config",
     "MPCConfig": "config",
     "MPCSolution": "config",
     "MPC": "controller",
-    "RTI_DEFAULTS": "rti",
+    "RTI_DEFAULTS": "config",
     "RealTimeIteration": "rti",
 }
 
 if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
-    from mwnav.mpc.casadi_tools import Buffered, compile_cached, merge_options
-    from mwnav.mpc.config import SHOOTINGS, SOLVERS, MPCConfig, MPCSolution
+    from mwnav.mpc.casadi_tools import Buffered, compile_cached
+    from mwnav.mpc.config import (
+        RTI_DEFAULTS,
+        SHOOTINGS,
+        SOLVERS,
+        MPCConfig,
+        MPCSolution,
+        merge_options,
+    )
     from mwnav.mpc.controller import MPC
-    from mwnav.mpc.rti import RTI_DEFAULTS, RealTimeIteration
+    from mwnav.mpc.rti import RealTimeIteration
 
 __all__ = [
     "MPC",

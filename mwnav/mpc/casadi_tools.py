@@ -16,14 +16,13 @@ import os
 import shutil
 import subprocess
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import casadi as ca
 import numpy as np
 
-__all__ = ["Buffered", "compile_cached", "merge_options"]
+__all__ = ["Buffered", "compile_cached"]
 
 
 class Buffered:
@@ -124,22 +123,3 @@ def compile_cached(
             staged = shutil.copy("partial.so", cache / f".{library.name}.{os.getpid()}")
             os.replace(staged, library)
     return str(library)
-
-
-def merge_options(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
-    """Nested merge of CasADi options ``over`` into ``base``; ``"a.b": v`` is ``{"a": {"b": v}}``.
-
-    Examples
-    --------
-    >>> mwnav.mpc.casadi_tools.merge_options({"ipopt": {"sb": "yes"}}, {"ipopt.max_iter": 5})
-    {'ipopt': {'sb': 'yes', 'max_iter': 5}}
-    """
-    out = {k: dict(v) if isinstance(v, Mapping) else v for k, v in base.items()}
-    for key, value in over.items():
-        head, dot, tail = key.partition(".")
-        if dot:
-            key, value = head, {tail: value}
-        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
-            value = merge_options(out[key], value)
-        out[key] = value
-    return out

@@ -13,14 +13,40 @@ from typing import Any
 import numpy as np
 
 from mwnav import checks
-from mwnav.mpc.casadi_tools import merge_options
-from mwnav.mpc.rti import RTI_DEFAULTS
 from mwnav.robot import INTEGRATORS
 
-__all__ = ["MPCConfig", "MPCSolution", "NU", "NW", "NX", "SHOOTINGS", "SOLVERS"]
+__all__ = [
+    "MPCConfig",
+    "MPCSolution",
+    "NU",
+    "NW",
+    "NX",
+    "RTI_DEFAULTS",
+    "SHOOTINGS",
+    "SOLVERS",
+    "merge_options",
+]
 
 SHOOTINGS, SOLVERS = ("multiple", "single"), ("ipopt", "fatrop", "rti")
 NX, NU, NW = 3, 2, 5
+#: Options of the ``"rti"`` solver; ``MPCConfig.solver_options`` is merged over these.
+RTI_DEFAULTS: dict[str, Any] = {
+    "max_iter": 1,  # SQP steps per warm-started tick: 1 is the real-time iteration
+    # Closed-loop robustness, off by default so that "rti" is the plain real-time iteration:
+    # {"line_search": True, "max_iter_jump": 3} cut mission collisions on worlds 0-29 from 9 to 1
+    # (README), at ~0.44 ms instead of ~0.36 ms per solve at N = 20 and a larger first-control
+    # difference to IPOPT on the benchmark's tracking sequence (~1e-1 instead of ~3e-4).
+    "max_iter_jump": 1,  # steps at most when a step was large (the problem jumped)
+    "jump_step": 0.2,  # "large": the first control's step above this (m/s, rad/s)
+    "max_iter_cold": 30,  # steps when there is no previous plan (first tick, after reset)
+    "tol": 1e-8,  # stop early when max |step| falls below this
+    "line_search": False,  # backtrack on an l1 merit function (why: see _merit_step)
+    "backtracks": 4,  # halvings of a step at most: the shortest step is 1/16 of the QP's
+    "armijo": 1e-4,  # sufficient-decrease fraction of the merit's directional derivative
+    "inf": 1e4,  # HPIPM bounds every variable; 1e4 stands for "unbounded" (metres, radians)
+    "hpipm": {"mode": "speed_abs", "iter_max": 50},  # absolute tolerances: the fastest mode
+}
+
 # Quiet, and capped at 100 iterations: a tick never waits for a runaway solve. (fatrop's mu_init
 # 1e-4 saves 1 iteration in 5 warm but stalls it on active bounds: left at its default.)
 _FATROP = {"print_time": False, "structure_detection": "auto"}  # OCP structure from the layout
@@ -165,3 +191,22 @@ class MPCSolution:
     def command(self) -> tuple[float, float]:
         """The first control ``(v, w)``: what to send to the robot now."""
         return float(self.u[0, 0]), float(self.u[0, 1])
+
+
+def merge_options(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    """Nested merge of CasADi options ``over`` into ``base``; ``"a.b": v`` is ``{"a": {"b": v}}``.
+
+    Examples
+    --------
+    >>> mwnav.mpc.config.merge_options({"ipopt": {"sb": "yes"}}, {"ipopt.max_iter": 5})
+    {'ipopt': {'sb': 'yes', 'max_iter': 5}}
+    """
+    out = {k: dict(v) if isinstance(v, Mapping) else v for k, v in base.items()}
+    for key, value in over.items():
+        head, dot, tail = key.partition(".")
+        if dot:
+            key, value = head, {tail: value}
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            value = merge_options(out[key], value)
+        out[key] = value
+    return out

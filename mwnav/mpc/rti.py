@@ -28,26 +28,9 @@ import casadi as ca
 import numpy as np
 
 from mwnav.mpc.casadi_tools import Buffered
+from mwnav.mpc.config import RTI_DEFAULTS
 
-__all__ = ["RealTimeIteration", "RTI_DEFAULTS"]
-
-#: Options of the ``"rti"`` solver; ``MPCConfig.solver_options`` is merged over these.
-RTI_DEFAULTS: dict[str, Any] = {
-    "max_iter": 1,  # SQP steps per warm-started tick: 1 is the real-time iteration
-    # Closed-loop robustness, off by default so that "rti" is the plain real-time iteration:
-    # {"line_search": True, "max_iter_jump": 3} cut mission collisions on worlds 0-29 from 9 to 1
-    # (README), at ~0.44 ms instead of ~0.36 ms per solve at N = 20 and a larger first-control
-    # difference to IPOPT on the benchmark's tracking sequence (~1e-1 instead of ~3e-4).
-    "max_iter_jump": 1,  # steps at most when a step was large (the problem jumped)
-    "jump_step": 0.2,  # "large": the first control's step above this (m/s, rad/s)
-    "max_iter_cold": 30,  # steps when there is no previous plan (first tick, after reset)
-    "tol": 1e-8,  # stop early when max |step| falls below this
-    "line_search": False,  # backtrack on an l1 merit function (why: see _merit_step)
-    "backtracks": 4,  # halvings of a step at most: the shortest step is 1/16 of the QP's
-    "armijo": 1e-4,  # sufficient-decrease fraction of the merit's directional derivative
-    "inf": 1e4,  # HPIPM bounds every variable; 1e4 stands for "unbounded" (metres, radians)
-    "hpipm": {"mode": "speed_abs", "iter_max": 50},  # absolute tolerances: the fastest mode
-}
+__all__ = ["RealTimeIteration"]
 
 _HPIPM_STATUS = {0: "success", 1: "max_iter", 2: "min_step", 3: "nan"}
 _QP_FAILED = "conic process failed"  # CasADi's error when the QP is not solved (error_on_fail)

@@ -321,9 +321,10 @@ class Simulator:
             return cast_pymunk(self.space, origin, yaw, self._angles, max_range, self._lidar_filter)
         raise ValueError(f"method must be 'boxes' or 'pymunk', got {method!r}")
 
-    def scan(self) -> LidarScan:
-        """A LiDAR scan from the true pose, with the configured noise and dropouts."""
-        x, y, yaw = self.true_pose
+    def scan(self, pose: tuple[float, float, float] | None = None) -> LidarScan:
+        """A LiDAR scan from the true pose (``pose``: it, already read), with the configured
+        noise and dropouts."""
+        x, y, yaw = self.true_pose if pose is None else pose
         ranges = corrupt_ranges(self.cast((x, y), yaw), self.config.lidar, self._lidar_rng)
         return LidarScan(self._angles, ranges)
 
@@ -338,10 +339,10 @@ class Simulator:
         The odometry is the body's motion over the last :meth:`step` as the encoders count it;
         the bumper is pressed while touching or when a contact began since the last call.
         """
-        x, y, yaw = self.true_pose
+        pose = x, y, yaw = self.true_pose
         gps = read_gps((x, y), self.config.gps, self._gps_rng, t=self.t)
         imu = read_imu(yaw, self.config.imu, self._imu_rng)
         odometry = read_odometry(self._odometry, self.config.odometry, self._odo_rng)
         bumper = self._bumped or self._touching > 0
         self._bumped = False
-        return Observation(self.t, gps, imu, self.scan(), odometry, bumper)
+        return Observation(self.t, gps, imu, self.scan(pose), odometry, bumper)
