@@ -225,20 +225,28 @@ class KnownMap:
         rule = self.scan_votes
         hits_before = None if rule is None else self.evidence.hits.copy()
         self.evidence.integrate(origin_xy, hit_x, hit_y, pose_std=pose_std)
-        keep_free = self._never.copy()
-        if robot_in:
+        # The cells kept free this scan: the protected and visited ones, the robot's, and with
+        # the authors' rule the guarded ones near the robot. Read only: no copy unless it grows.
+        keep_free = self._never
+        if robot_in and not keep_free[robot_cell]:
+            keep_free = keep_free.copy()
             keep_free[robot_cell] = True
         if rule is not None:
-            keep_free |= rule.near(self._guarded, origin_xy, self.cell_size, keep_free.shape)
+            keep_free = keep_free | rule.near(
+                self._guarded, origin_xy, self.cell_size, keep_free.shape
+            )
         self.evidence.forget(keep_free)
-        odds = self.evidence.log_odds
-        to_block = (odds >= self.config.block_at) & ~self._blocked & ~keep_free
+        odds, blocked = self.evidence.log_odds, self._blocked
+        # Booleans compare as 0 < 1, so a > b is "a and not b": blocked are the cells with
+        # enough evidence that are neither blocked yet nor kept free.
+        to_block = (odds >= self.config.block_at) > (blocked | keep_free)
         if rule is not None:  # this scan's hit points per cell: the authors' votes
-            to_block |= rule.blocks(self.evidence.hits - hits_before) & ~self._blocked & ~keep_free
-        to_free = self._blocked & ((odds <= self.config.clear_at) | keep_free)
-        freed = self._free_cells(zip(*np.nonzero(to_free), strict=True))
-        blocked = self._block(zip(*np.nonzero(to_block), strict=True))
-        return MapUpdate(blocked, freed)
+            to_block |= rule.blocks(self.evidence.hits - hits_before) > (blocked | keep_free)
+        to_free = blocked & ((odds <= self.config.clear_at) | keep_free)
+        # Most scans change nothing: one reduction each says so before any cell is listed.
+        freed = self._free_cells(zip(*np.nonzero(to_free))) if to_free.any() else set()
+        newly = self._block(zip(*np.nonzero(to_block))) if to_block.any() else set()
+        return MapUpdate(newly, freed)
 
     def block(self, cells: Iterable[Cell]) -> set[Cell]:
         """Mark cells blocked by hand (tests, lessons); returns the newly blocked ones.

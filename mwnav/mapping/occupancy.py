@@ -174,6 +174,16 @@ def hit_weights(
     return _error_weights(error, full_error, max_error)
 
 
+def _weight_at(error: float, full_error: float, max_error: float) -> float:
+    """The weight of one hit of possible displacement ``error``: :func:`_error_weights` in
+    Python floats (the same operations, so the same result)."""
+    if math.isinf(max_error):
+        return 1.0
+    if max_error <= full_error:
+        return float(error <= full_error)
+    return min(max((max_error - error) / (max_error - full_error), 0.0), 1.0)
+
+
 def _error_weights(error: np.ndarray, full_error: float, max_error: float) -> np.ndarray:
     """:func:`hit_weights` from the hits' possible displacements ``error``."""
     if math.isinf(max_error):
@@ -213,76 +223,107 @@ class OccupancyGrid:
         *,
         pose_std: tuple[float, float] = (0.0, 0.0),
     ) -> None:
-        """Add one scan: hit points in the world frame, seen from ``origin_xy``."""
-        cfg = self.config
-        ox, oy = (float(v) for v in np.asarray(origin_xy, dtype=float).reshape(2))
+        """Add one scan: hit points in the world frame, seen from ``origin_xy``.
+
+        The steps: drop the non-finite points (counted in :attr:`dropped`); weigh each hit by
+        its range and the pose's uncertainty (:func:`hit_weights`); find the cell each hit
+        lands in (:meth:`_hit_cells`); count per cell the hits and the samples of the rays that
+        crossed it (:meth:`pass_throughs`); add the clamped log-odds change; count a view of
+        each cell seen well from close by (:meth:`count_views`). The x and y of the points and
+        rays travel together as the two rows of one array, so each numpy call does both axes.
+        """
+        cfg, size = self.config, self.size
+        ox, oy = np.asarray(origin_xy, dtype=float).reshape(2).tolist()
         hx = np.asarray(hit_x, dtype=float).ravel()
         hy = np.asarray(hit_y, dtype=float).ravel()
         if hx.shape != hy.shape:
             raise ValueError(f"hit_x and hit_y differ in length: {hx.size} vs {hy.size}")
         finite = np.isfinite(hx) & np.isfinite(hy)
-        self.dropped += hx.size - int(np.count_nonzero(finite))
-        hx, hy = hx[finite], hy[finite]
-        if not hx.size:
+        kept = int(np.count_nonzero(finite))
+        if kept < hx.size:  # rays with no return
+            self.dropped += hx.size - kept
+            hx, hy = hx[finite], hy[finite]
+        if not kept:
             return
-        dx, dy = hx - ox, hy - oy
-        r = np.hypot(dx, dy)
+        points = np.array((hx, hy))  # row 0: x, row 1: y
+        rays = points - np.array(((ox,), (oy,)))  # sensor to hit, per axis
+        r = np.hypot(rays[0], rays[1])
         # How far the pose's uncertainty may have moved each hit (see hit_weights): the push and
         # the corner margin grow with it, so that a hit that landed short of its face still
         # reaches the obstacle.
         error = float(pose_std[0]) + r * float(pose_std[1])
-        weight = _error_weights(error, cfg.full_weight_error, cfg.max_hit_error)
-        usable = weight > 0
+        # The weight falls as the error grows, so the largest error has the smallest weight.
+        # When even that weight is exactly 1 (a confident pose, the usual case) the weighted
+        # sums are plain counts: unweighted bincounts give the same floats, four times faster.
+        weight = None
+        if _weight_at(float(error.max()), cfg.full_weight_error, cfg.max_hit_error) != 1.0:
+            weight = _error_weights(error, cfg.full_weight_error, cfg.max_hit_error)
         if cfg.max_range is not None:
-            usable &= r <= cfg.max_range
-        # With every weight exactly 1 (a confident pose, the usual case) the weighted sums are
-        # plain counts: an unweighted bincount gives the same floats, four times faster.
-        unit = bool((weight == 1.0).all())
-        i, j, on_grid = self._hit_cells(hx, hy, dx, dy, error)
+            usable = r <= cfg.max_range
+            if weight is not None:
+                usable &= weight > 0
+        else:
+            usable = np.ones(kept, dtype=bool) if weight is None else weight > 0
+        cells, on_grid = self._hit_cells(points, rays, error)
         counted = usable & on_grid
-        flat = i[counted] * self.size + j[counted]
-        n = self.size * self.size
-        hit_count = np.bincount(flat, minlength=n).reshape(self.size, -1)
-        if unit:
-            scan_hits = hit_count.astype(float)
+        cells[0] *= size  # whole floats: the flat cell index i * size + j is exact
+        cells[0] += cells[1]
+        flat = cells[0][counted].astype(np.intp)  # the counted hits' cells, in scan order
+        n = size * size
+        hit_count = np.bincount(flat, minlength=n)
+        hits = self.hits.reshape(-1)  # a view: the flat cell index addresses it
+        hits += hit_count
+        if weight is None:
+            scan_hits = hit_count  # l_hit * an int count: the same floats as of a float count
         else:
             scan_hits = np.bincount(flat, weights=weight[counted], minlength=n)
-            scan_hits = scan_hits.reshape(self.size, -1)
-        self.hits += hit_count
         if cfg.l_free == 0:  # the paper's rule: hits only (no rays to walk)
             delta = cfg.l_hit * scan_hits
         else:
             scan_free = self.pass_throughs(
-                ox, oy, dx[usable], dy[usable], r[usable], None if unit else weight[usable]
+                ox, oy, *rays[:, usable], r[usable], None if weight is None else weight[usable]
             )
-            delta = cfg.l_hit * scan_hits - cfg.l_free * scan_free
-        np.clip(delta, -cfg.scan_cap, cfg.scan_cap, out=delta)
-        self.log_odds += delta
-        np.clip(self.log_odds, cfg.l_min, cfg.l_max, out=self.log_odds)
-        close = counted & (r <= cfg.confirm_range) & (weight >= 0.5)
-        self.count_views(ox, oy, i[close] * self.size + j[close])
+            delta = cfg.l_hit * scan_hits - cfg.l_free * scan_free.reshape(-1)
+        # clip(x, lo, hi) is maximum then minimum: the same floats without np.clip's wrapper.
+        np.minimum(np.maximum(delta, -cfg.scan_cap, out=delta), cfg.scan_cap, out=delta)
+        odds = self.log_odds.reshape(-1)
+        odds += delta
+        np.minimum(np.maximum(odds, cfg.l_min, out=odds), cfg.l_max, out=odds)
+        close = r[counted] <= cfg.confirm_range
+        if weight is not None:
+            close &= weight[counted] >= 0.5
+        self.count_views(ox, oy, flat[close])
 
     def _hit_cells(
-        self, hx: np.ndarray, hy: np.ndarray, dx: np.ndarray, dy: np.ndarray, error: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        self, points: np.ndarray, rays: np.ndarray, error: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The cell of each hit, rows ``(i, j)`` as whole floats, and whether it may count.
+
+        ``points`` and ``rays`` are ``(2, n)``: the hits and the sensor-to-hit vectors.
+        """
         # Obstacles fill whole cells, so a true hit lies on a grid line: push the point across the
         # nearest grid line, in the ray's direction along that axis. Pushing along the ray itself
         # would carry hits near a face's end into the free neighbour cell. A hit near two grid
         # lines at once (a corner) may belong to either face: it is not counted.
         cfg, inv = self.config, 1.0 / self.cell_size
-        u, v = hx * inv, hy * inv
-        du, dv = np.abs(u - np.rint(u)), np.abs(v - np.rint(v))  # rint: np.round's ufunc
-        on_vertical = du <= dv
+        uv = points if inv == 1.0 else points * inv  # x * 1.0 is x: skipped on unit cells
+        off = np.abs(uv - np.rint(uv))  # distance to the nearest grid line (rint: round's ufunc)
+        on_vertical = off[0] <= off[1]  # nearer a line x = const than a line y = const
         spread = cfg.error_push * error
-        push = np.minimum(cfg.hit_push + spread, 0.4 * self.cell_size) * inv
-        i = np.floor(u + np.where(on_vertical, np.sign(dx) * push, 0.0))  # dx, dy: the rays
-        j = np.floor(v + np.where(on_vertical, 0.0, np.sign(dy) * push))
-        margin = (cfg.corner_margin + spread) * inv
-        ok = ((du > margin) | (dv > margin)) & (i >= 0) & (i < self.size) & (j >= 0)
-        ok &= j < self.size
-        i = np.where(ok, i, 0).astype(np.intp)
-        j = np.where(ok, j, 0).astype(np.intp)
-        return i, j, ok
+        push = np.minimum(cfg.hit_push + spread, 0.4 * self.cell_size)
+        margin = cfg.corner_margin + spread
+        if inv != 1.0:
+            push *= inv
+            margin *= inv
+        along = (on_vertical, ~on_vertical)  # the axis each point is pushed along
+        cells = uv + np.where(along, np.sign(rays) * push, 0.0)  # rays: the push's direction
+        np.floor(cells, out=cells)
+        # Away from a corner: at least one grid line is farther than the margin.
+        ok = np.maximum(off[0], off[1]) > margin
+        inside = (cells >= 0) & (cells < self.size)
+        ok &= inside[0]
+        ok &= inside[1]
+        return cells, ok
 
     def pass_throughs(
         self,
@@ -307,21 +348,28 @@ class OccupancyGrid:
         # Stop well short of the hit so that the face's own cell is not counted as crossed.
         reach = r - 2 * self.config.hit_push
         t = (np.arange(int(np.ceil(r.max() / step))) + 0.5) * step
-        # Every ray's samples at once, one flat array: ray k takes the first n[k] sample times
-        # (those short of its reach, t being sorted), ray after ray. Only the samples that exist
-        # are computed, with the same arithmetic per sample as a (rays x samples) table would.
         count = np.searchsorted(t, reach, side="left")
         total = int(count.sum())
         if total == 0:  # every hit within reach of the sensor: no ray crossed a cell
             return np.zeros_like(self.log_odds)
-        sample = np.arange(total) - np.repeat(np.cumsum(count) - count, count)
         if r.min() > 0:
             inv_r = 1.0 / r
         else:  # a hit at the sensor itself: no samples (count 0), and no division by zero
             inv_r = np.divide(1.0, r, out=np.zeros_like(r), where=r > 0)
-        scale = np.repeat(inv_r, count) * t[sample]
-        u = ox + np.repeat(dx, count) * scale  # the samples, in cells
-        v = oy + np.repeat(dy, count) * scale
+        # Every ray's samples at once, one flat array: ray k takes the first count[k] sample
+        # times, ray after ray. Only the samples that exist are computed, with the same
+        # arithmetic per sample as a (rays x samples) table would; in place, because the
+        # arrays are long (about 10 000 samples) and fresh ones cost memory traffic.
+        sample = np.arange(total)
+        sample -= np.repeat(np.cumsum(count) - count, count)  # the index along its ray
+        scale = t[sample]
+        scale *= np.repeat(inv_r, count)  # t / r, one rounding either way round
+        u = np.repeat(dx, count)  # the samples (ox + dx * scale), in cells
+        u *= scale
+        u += ox
+        v = np.repeat(dy, count)
+        v *= scale
+        v += oy
         if cs != 1.0:  # x / 1.0 is x exactly: skip the division on unit cells
             u /= cs
             v /= cs
@@ -330,7 +378,9 @@ class OccupancyGrid:
         # Four reductions decide whether any sample is off the grid (cheaper than a mask of
         # four comparisons); when none is, truncation is the floor (all are >= 0).
         if u.min() >= 0 and v.min() >= 0 and u.max() < size and v.max() < size:
-            flat = u.astype(np.intp) * size + v.astype(np.intp)
+            flat = u.astype(np.intp)
+            flat *= size
+            flat += v.astype(np.intp)
         else:  # samples off the grid (a sensor outside it, a long ray): dropped
             i, j = np.floor(u).astype(np.intp), np.floor(v).astype(np.intp)
             ok = (i >= 0) & (i < size) & (j >= 0) & (j < size)
@@ -347,7 +397,7 @@ class OccupancyGrid:
         cfg = self.config
         if not flat.size:
             return
-        counts = np.bincount(flat, minlength=self.size * self.size)
+        counts = np.bincount(flat)  # up to the largest cell index: the others have none
         # The cells this scan saw well, all at once: a view counts when the cell has none yet
         # or the last one was taken at least confirm_spacing away.
         seen = np.flatnonzero(counts >= cfg.confirm_hits)
@@ -365,9 +415,12 @@ class OccupancyGrid:
 
     def forget(self, cells: np.ndarray) -> None:
         """Clear the evidence of the cells in the boolean mask (protected or visited cells)."""
-        self.log_odds[cells] = np.minimum(self.log_odds[cells], 0.0)
-        self.views[cells] = 0
-        self.view_xy[cells] = np.nan
+        # By flat index, found once: three masked assignments would each search the mask.
+        index = np.flatnonzero(cells)
+        odds = self.log_odds.reshape(-1)
+        odds[index] = np.minimum(odds[index], 0.0)
+        self.views.reshape(-1)[index] = 0
+        self.view_xy.reshape(-1, 2)[index] = np.nan
 
     def reset_views(self, i: int, j: int) -> None:
         """A cleared cell starts its confirmation record again."""
