@@ -315,13 +315,13 @@ class OccupancyGrid:
         else:
             scan_free = np.zeros_like(self.log_odds)
             if usable.any():
-                free, r_free = np.compress(usable, rays, axis=1), r[usable]
+                free, r_free = rays.compress(usable, axis=1), r[usable]
                 w_free = None if weight is None else weight[usable]
                 t, count = _sample_times(r_free, self.cell_size, cfg.hit_push)
                 inv_r = _inverse(r_free)
                 need = self._rays_that_matter((ox, oy), free, t, count, inv_r, hit_count)
                 if need is not None:
-                    free, count, inv_r = np.compress(need, free, axis=1), count[need], inv_r[need]
+                    free, count, inv_r = free.compress(need, axis=1), count[need], inv_r[need]
                     w_free = None if w_free is None else w_free[need]
                 scan_free = self._samples_per_cell(ox, oy, *free, t, count, inv_r, w_free)
             delta = cfg.l_hit * scan_hits - cfg.l_free * scan_free.reshape(-1)
@@ -458,13 +458,13 @@ class OccupancyGrid:
         # arithmetic per sample as a (rays x samples) table would; in place, because the
         # arrays are long (about 10 000 samples) and fresh ones cost memory traffic.
         sample = np.arange(total)
-        sample -= np.repeat(np.cumsum(count) - count, count)  # the index along its ray
+        sample -= (count.cumsum() - count).repeat(count)  # the index along its ray
         scale = t[sample]
-        scale *= np.repeat(inv_r, count)  # t / r, one rounding either way round
-        u = _along(ox, np.repeat(dx, count) * scale, cs)  # the samples, in cells
-        v = _along(oy, np.repeat(dy, count) * scale, cs)
+        scale *= inv_r.repeat(count)  # t / r, one rounding either way round
+        u = _along(ox, dx.repeat(count) * scale, cs)  # the samples, in cells
+        v = _along(oy, dy.repeat(count) * scale, cs)
         n = size * size
-        w = None if weight is None else np.repeat(weight, count)
+        w = None if weight is None else weight.repeat(count)
         # Four reductions decide whether any sample is off the grid (cheaper than a mask of
         # four comparisons); when none is, truncation is the floor (all are >= 0).
         if u.min() >= 0 and v.min() >= 0 and u.max() < size and v.max() < size:
@@ -490,7 +490,7 @@ class OccupancyGrid:
         counts = np.bincount(flat)  # up to the largest cell index: the others have none
         # The cells this scan saw well, all at once: a view counts when the cell has none yet
         # or the last one was taken at least confirm_spacing away.
-        seen = np.flatnonzero(counts >= cfg.confirm_hits)
+        (seen,) = (counts >= cfg.confirm_hits).nonzero()
         if not seen.size:
             return
         # By flat cell index, on flat views of the (contiguous) arrays: no (i, j) pairs needed.
@@ -506,7 +506,7 @@ class OccupancyGrid:
     def forget(self, cells: np.ndarray) -> None:
         """Clear the evidence of the cells in the boolean mask (protected or visited cells)."""
         # By flat index, found once: three masked assignments would each search the mask.
-        index = np.flatnonzero(cells)
+        (index,) = cells.reshape(-1).nonzero()
         odds = self.log_odds.reshape(-1)
         odds[index] = np.minimum(odds[index], 0.0)
         self.views.reshape(-1)[index] = 0
