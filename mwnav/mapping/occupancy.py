@@ -193,38 +193,6 @@ def _error_weights(error: np.ndarray, full_error: float, max_error: float) -> np
     return np.clip((max_error - error) / (max_error - full_error), 0.0, 1.0)
 
 
-def _sample_times(r: np.ndarray, cell_size: float, hit_push: float) -> tuple[np.ndarray, np.ndarray]:
-    """The pass-through sample times ``t`` (metres from the sensor) and each ray's count of them.
-
-    Fine samples from the sensor on: a cell the robot looks across from close by (a face just
-    beyond it) must see the short stretch of each ray inside it. Each ray stops well short of
-    its hit (``2 * hit_push``), so that the face's own cell is not counted as crossed; ``t``
-    being sorted, a search finds how many samples each ray takes.
-    """
-    step = cell_size / 10
-    t = (np.arange(int(np.ceil(r.max() / step))) + 0.5) * step
-    return t, np.searchsorted(t, r - 2 * hit_push, side="left")
-
-
-def _inverse(r: np.ndarray) -> np.ndarray:
-    """``1 / r``, with 0 for a hit at the sensor itself (it has no samples)."""
-    if r.min() > 0:
-        return 1.0 / r
-    return np.divide(1.0, r, out=np.zeros_like(r), where=r > 0)
-
-
-def _along(o: float | np.ndarray, d_scale: np.ndarray, cell_size: float) -> np.ndarray:
-    """``(o + d * scale) / cell_size`` from ``d * scale``: points along rays, in cells.
-
-    Works in place on ``d_scale``. Every sample point goes through this one function, so the
-    same inputs give the same bits.
-    """
-    d_scale += o
-    if cell_size != 1.0:  # x / 1.0 is x exactly: skip the division on unit cells
-        d_scale /= cell_size
-    return d_scale
-
-
 class OccupancyGrid:
     """Log-odds, hit counts and the confirmation record of a ``size`` x ``size`` grid.
 
@@ -260,8 +228,7 @@ class OccupancyGrid:
         The steps: drop the non-finite points (counted in :attr:`dropped`); weigh each hit by
         its range and the pose's uncertainty (:func:`hit_weights`); find the cell each hit
         lands in (:meth:`_hit_cells`); count per cell the hits and the samples of the rays that
-        crossed it (:meth:`pass_throughs`, only for the rays that can change a cell's evidence,
-        see :meth:`_rays_that_matter`); add the clamped log-odds change; count a view of
+        crossed it (:meth:`pass_throughs`); add the clamped log-odds change; count a view of
         each cell seen well from close by (:meth:`count_views`). The x and y of the points and
         rays travel together as the two rows of one array, so each numpy call does both axes.
         """
@@ -313,17 +280,9 @@ class OccupancyGrid:
         if cfg.l_free == 0:  # the paper's rule: hits only (no rays to walk)
             delta = cfg.l_hit * scan_hits
         else:
-            scan_free = np.zeros_like(self.log_odds)
-            if usable.any():
-                free, r_free = rays.compress(usable, axis=1), r[usable]
-                w_free = None if weight is None else weight[usable]
-                t, count = _sample_times(r_free, self.cell_size, cfg.hit_push)
-                inv_r = _inverse(r_free)
-                need = self._rays_that_matter((ox, oy), free, t, count, inv_r, hit_count)
-                if need is not None:
-                    free, count, inv_r = free.compress(need, axis=1), count[need], inv_r[need]
-                    w_free = None if w_free is None else w_free[need]
-                scan_free = self._samples_per_cell(ox, oy, *free, t, count, inv_r, w_free)
+            free = rays.compress(usable, axis=1)
+            w_free = None if weight is None else weight[usable]
+            scan_free = self.pass_throughs(ox, oy, *free, r[usable], w_free)
             delta = cfg.l_hit * scan_hits - cfg.l_free * scan_free.reshape(-1)
         # clip(x, lo, hi) is maximum then minimum: the same floats without np.clip's wrapper.
         np.minimum(np.maximum(delta, -cfg.scan_cap, out=delta), cfg.scan_cap, out=delta)
@@ -366,58 +325,6 @@ class OccupancyGrid:
         ok &= inside[1]
         return cells, ok
 
-    def _rays_that_matter(
-        self,
-        origin: tuple[float, float],
-        rays: np.ndarray,
-        t: np.ndarray,
-        count: np.ndarray,
-        inv_r: np.ndarray,
-        hit_count: np.ndarray,
-    ) -> np.ndarray | None:
-        """Which rays may put a pass-through sample into a cell whose evidence it can change.
-
-        A cell at ``l_min`` that no hit of this scan landed in (``hit_count``, flat) stays at
-        ``l_min`` however many samples cross it: they can only lower it and the clamp holds it.
-        Along one ray the samples' coordinates only grow or only shrink (each step of their
-        arithmetic is monotone), so its samples lie in the rectangle of cells between the
-        sensor's cell and its last sample's (all on the grid, as far as they count). A ray whose rectangle holds no cell that matters
-        is skipped: the cells that matter get the same samples in the same order, so the same
-        sums and the same log-odds. Returns a mask over the ``(2, n)`` ``rays``, or None when
-        every ray is needed.
-        """
-        cfg, size, cs = self.config, self.size, self.cell_size
-        hi, hj = (math.floor(c / cs) for c in origin)  # the sensor's cell
-        if cfg.l_min == 0 or math.isinf(cfg.l_min) or not (0 <= hi < size and 0 <= hj < size):
-            # At 0 the sign of a zero could differ, at -inf nothing is settled, and from off
-            # the grid the rectangles below would need clipping at both ends: every ray.
-            return None
-        matters = self.log_odds > cfg.l_min
-        matters |= (hit_count > 0).reshape(size, size)
-        if matters.all():
-            return None
-        # near[a, b]: how many cells that matter lie in the rectangle between the sensor's
-        # cell and cell (a, b), both included: running sums outward from the sensor's row,
-        # then outward from its column (negative steps walk towards row and column 0).
-        rows = np.empty((size, size), dtype=np.intp)
-        matters[hi:].cumsum(axis=0, out=rows[hi:])
-        matters[hi::-1].cumsum(axis=0, out=rows[hi::-1])
-        near = np.empty_like(rows)
-        rows[:, hj:].cumsum(axis=1, out=near[:, hj:])
-        rows[:, hj::-1].cumsum(axis=1, out=near[:, hj::-1])
-        # Each ray's last sample, computed as _samples_per_cell computes it (the same bits);
-        # the sensor's cell being on the grid, clamping the last cell to the grid clips the
-        # ray's rectangle to it. A ray with no samples reads t[-1] and may be kept: it adds
-        # nothing.
-        scale = t[count - 1]
-        scale *= inv_r
-        last = np.floor(_along(np.array(((origin[0],), (origin[1],))), rays * scale, cs))
-        np.maximum(last, 0.0, out=last)
-        np.minimum(last, size - 1, out=last)
-        last[0] *= size  # whole floats: the flat index i * size + j is exact
-        last[0] += last[1]
-        return near.reshape(-1)[last[0].astype(np.intp)] > 0
-
     def pass_throughs(
         self,
         ox: float,
@@ -434,25 +341,21 @@ class OccupancyGrid:
         """
         if r.size == 0:
             return np.zeros_like(self.log_odds)
-        t, count = _sample_times(r, self.cell_size, self.config.hit_push)
-        return self._samples_per_cell(ox, oy, dx, dy, t, count, _inverse(r), weight)
-
-    def _samples_per_cell(
-        self,
-        ox: float,
-        oy: float,
-        dx: np.ndarray,
-        dy: np.ndarray,
-        t: np.ndarray,
-        count: np.ndarray,
-        inv_r: np.ndarray,
-        weight: np.ndarray | None,
-    ) -> np.ndarray:
-        """:meth:`pass_throughs` from the sample times ``t``, each ray's count of them and 1/r."""
         cs, size = self.cell_size, self.size
+        # Fine samples from the sensor on: a cell the robot looks across from close by (a face just
+        # beyond it) must see the short stretch of each ray inside it.
+        step = cs / 10
+        # Stop well short of the hit so that the face's own cell is not counted as crossed.
+        reach = r - 2 * self.config.hit_push
+        t = (np.arange(int(np.ceil(r.max() / step))) + 0.5) * step
+        count = t.searchsorted(reach, side="left")  # t is sorted: the samples short of reach
         total = int(count.sum())
         if total == 0:  # every hit within reach of the sensor: no ray crossed a cell
             return np.zeros_like(self.log_odds)
+        if r.min() > 0:
+            inv_r = 1.0 / r
+        else:  # a hit at the sensor itself: no samples (count 0), and no division by zero
+            inv_r = np.divide(1.0, r, out=np.zeros_like(r), where=r > 0)
         # Every ray's samples at once, one flat array: ray k takes the first count[k] sample
         # times, ray after ray. Only the samples that exist are computed, with the same
         # arithmetic per sample as a (rays x samples) table would; in place, because the
@@ -461,8 +364,15 @@ class OccupancyGrid:
         sample -= (count.cumsum() - count).repeat(count)  # the index along its ray
         scale = t[sample]
         scale *= inv_r.repeat(count)  # t / r, one rounding either way round
-        u = _along(ox, dx.repeat(count) * scale, cs)  # the samples, in cells
-        v = _along(oy, dy.repeat(count) * scale, cs)
+        u = dx.repeat(count)  # the samples (ox + dx * scale), in cells
+        u *= scale
+        u += ox
+        v = dy.repeat(count)
+        v *= scale
+        v += oy
+        if cs != 1.0:  # x / 1.0 is x exactly: skip the division on unit cells
+            u /= cs
+            v /= cs
         n = size * size
         w = None if weight is None else weight.repeat(count)
         # Four reductions decide whether any sample is off the grid (cheaper than a mask of
