@@ -370,3 +370,126 @@ def test_flat_pass_throughs_evolve_the_same_log_odds_to_the_last_bit(cell_size):
         assert np.array_equal(maps[0].view_xy, maps[1].view_xy, equal_nan=True), f"scan {k}"
     assert np.count_nonzero(maps[0].log_odds < 0) > 20 and np.count_nonzero(maps[0].hits) > 20
     assert maps[0].views.max() >= 2  # cells seen well from several places
+
+
+def _plain_integrate(grid, origin, hit_x, hit_y, pose_std):
+    """One scan into ``grid`` the plain way (a mask per step, a table of ray samples, a cell at a
+    time for the views): the oracle of :meth:`OccupancyGrid.integrate`."""
+    from mwnav.mapping.occupancy import hit_weights
+
+    cfg, size = grid.config, grid.size
+    ox, oy = (float(v) for v in origin)
+    hx, hy = np.asarray(hit_x, dtype=float), np.asarray(hit_y, dtype=float)
+    finite = np.isfinite(hx) & np.isfinite(hy)
+    grid.dropped += hx.size - int(np.count_nonzero(finite))
+    hx, hy = hx[finite], hy[finite]
+    if not hx.size:
+        return
+    dx, dy = hx - ox, hy - oy
+    r = np.hypot(dx, dy)
+    error = float(pose_std[0]) + r * float(pose_std[1])
+    weight = hit_weights(r, pose_std, cfg.full_weight_error, cfg.max_hit_error)
+    usable = weight > 0
+    if cfg.max_range is not None:
+        usable &= r <= cfg.max_range
+    # The hit cells: pushed across the nearest grid line, corners dropped.
+    inv = 1.0 / grid.cell_size
+    u, v = hx * inv, hy * inv
+    du, dv = np.abs(u - np.round(u)), np.abs(v - np.round(v))
+    on_vertical = du <= dv
+    spread = cfg.error_push * error
+    push = np.minimum(cfg.hit_push + spread, 0.4 * grid.cell_size) * inv
+    i = np.floor(u + np.where(on_vertical, np.sign(dx) * push, 0.0))
+    j = np.floor(v + np.where(on_vertical, 0.0, np.sign(dy) * push))
+    margin = (cfg.corner_margin + spread) * inv
+    ok = ((du > margin) | (dv > margin)) & (i >= 0) & (i < size) & (j >= 0) & (j < size)
+    counted = usable & ok
+    flat = (np.where(counted, i, 0) * size + np.where(counted, j, 0)).astype(np.intp)[counted]
+    n = size * size
+    grid.hits += np.bincount(flat, minlength=n).reshape(size, size)
+    scan_hits = np.bincount(flat, weights=weight[counted], minlength=n).reshape(size, size)
+    free = _pass_throughs_reference(grid, ox, oy, dx[usable], dy[usable], r[usable], weight[usable])
+    delta = np.clip(cfg.l_hit * scan_hits - cfg.l_free * free, -cfg.scan_cap, cfg.scan_cap)
+    grid.log_odds[:] = np.clip(grid.log_odds + delta, cfg.l_min, cfg.l_max)
+    close = counted & (r <= cfg.confirm_range) & (weight >= 0.5)
+    counts = np.bincount(flat[close[counted]], minlength=n)
+    for cell in np.flatnonzero(counts >= cfg.confirm_hits):
+        a, b = divmod(int(cell), size)
+        last = grid.view_xy[a, b]
+        if np.isnan(last[0]) or np.hypot(ox - last[0], oy - last[1]) >= cfg.confirm_spacing:
+            grid.views[a, b] += 1
+            grid.view_xy[a, b] = (ox, oy)
+
+
+@pytest.mark.parametrize(
+    ("config", "cell_size"),
+    [
+        (MapConfig(), 1.0),
+        (MapConfig(), 0.7),
+        (MapConfig.paper(), 1.0),  # hits only, no clamps, every weight 1
+        (MapConfig(max_range=None, max_hit_error=0.05, l_min=-2.0), 0.7),  # 0/1 weights
+    ],
+)
+def test_integrate_gives_the_plain_evidence_to_the_last_bit(config, cell_size):
+    """Noisy scans from noisy poses (sure and unsure, some sensors off the grid, dropouts): the
+    fast integrate leaves every array as the plain oracle does, bit for bit, after every scan."""
+    from mwnav.mapping.occupancy import OccupancyGrid
+    from mwnav.sim import LidarConfig, SimConfig, Simulator
+
+    w = GridWorld.random(11, size=16, n_obstacles=(60, 80), n_waypoints=3)
+    world = GridWorld(w.size, w.start, w.goal, w.waypoints, w.obstacles, cell_size=cell_size)
+    sim = Simulator(world, config=SimConfig(lidar=LidarConfig(noise_std=0.01, dropout=0.1)))
+    rng = np.random.default_rng(3)
+    fast, plain = (OccupancyGrid(world.size, cell_size, config) for _ in range(2))
+    extent = world.size * cell_size
+    weighted = 0
+    for k in range(36):
+        x, y = rng.uniform(-0.5, extent + 0.5, 2)
+        yaw = rng.uniform(-np.pi, np.pi)
+        ranges = sim.cast((x, y), yaw) + rng.normal(0, 0.01, 667)
+        if k % 6 == 5:
+            ranges[:] = np.inf  # a scan with no return at all
+        theta = yaw + sim.config.lidar.angles()
+        hx, hy = x + ranges * np.cos(theta), y + ranges * np.sin(theta)
+        std = [(0.0, 0.0), (0.001, 0.0001), (0.03, 0.01), (0.3, 0.0)][k % 4]
+        weighted += std[0] > 0.02
+        fast.integrate((x, y), hx, hy, pose_std=std)
+        _plain_integrate(plain, (x, y), hx, hy, std)
+        for name in ("log_odds", "hits", "views", "view_xy"):
+            a, b = getattr(fast, name), getattr(plain, name)
+            assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), f"{name}, scan {k}"
+            if a.dtype.kind == "f":  # the same bits, signed zeros included
+                assert np.array_equal(a.view(np.int64), b.view(np.int64)), f"{name}, scan {k}"
+        assert fast.dropped == plain.dropped
+    assert weighted and np.count_nonzero(fast.hits) > 20 and fast.dropped > 0
+    if config.l_free > 0:
+        assert np.count_nonzero(fast.log_odds < 0) > 10
+    assert fast.views.max() >= 1
+
+
+def test_forget_clears_only_the_masked_cells():
+    from mwnav.mapping.occupancy import OccupancyGrid
+
+    grid = OccupancyGrid(4, 1.0, MapConfig())
+    grid.log_odds[:] = np.arange(16.0).reshape(4, 4) - 5
+    grid.views[:] = 3
+    grid.view_xy[:] = 1.5
+    mask = np.zeros((4, 4), dtype=bool)
+    mask[1, 2] = mask[3, 0] = mask[0, 0] = True
+    grid.forget(mask)
+    expected = np.arange(16.0).reshape(4, 4) - 5
+    expected[mask] = np.minimum(expected[mask], 0.0)
+    assert np.array_equal(grid.log_odds, expected)
+    assert np.array_equal(grid.views == 0, mask)
+    assert np.array_equal(np.isnan(grid.view_xy[..., 0]), mask)
+    assert np.isnan(grid.view_xy[mask]).all() and (grid.view_xy[~mask] == 1.5).all()
+
+
+def test_without_remember_visited_the_robots_cell_is_free_only_while_it_is_there():
+    m = KnownMap(10, config=MapConfig(remember_visited=False))
+    hx, hy = face_hits(30)  # on the face x = 3 of cell (3, 2)
+    assert m.add_scan(ORIGIN, hx, hy, robot_cell=(3, 2)) == set()  # the robot is in it
+    assert m.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == {(3, 2)}  # it left: blocked
+    remembered = KnownMap(10)
+    remembered.add_scan(ORIGIN, hx, hy, robot_cell=(3, 2))
+    assert remembered.add_scan(ORIGIN, hx, hy, robot_cell=(1, 2)) == set()

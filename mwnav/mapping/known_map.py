@@ -237,15 +237,18 @@ class KnownMap:
             )
         self.evidence.forget(keep_free)
         odds, blocked = self.evidence.log_odds, self._blocked
-        # Booleans compare as 0 < 1, so a > b is "a and not b": blocked are the cells with
+        # Booleans compare as 0 < 1, so a > b is "a and not b": to block are the cells with
         # enough evidence that are neither blocked yet nor kept free.
         to_block = (odds >= self.config.block_at) > (blocked | keep_free)
         if rule is not None:  # this scan's hit points per cell: the authors' votes
             to_block |= rule.blocks(self.evidence.hits - hits_before) > (blocked | keep_free)
         to_free = blocked & ((odds <= self.config.clear_at) | keep_free)
         # Most scans change nothing: one reduction each says so before any cell is listed.
-        freed = self._free_cells(zip(*np.nonzero(to_free))) if to_free.any() else set()
-        newly = self._block(zip(*np.nonzero(to_block))) if to_block.any() else set()
+        freed, newly = set(), set()
+        if to_free.any():
+            freed = self._free_cells(zip(*to_free.nonzero(), strict=True))
+        if to_block.any():
+            newly = self._block(zip(*to_block.nonzero(), strict=True))
         return MapUpdate(newly, freed)
 
     def block(self, cells: Iterable[Cell]) -> set[Cell]:

@@ -271,8 +271,7 @@ class OccupancyGrid:
         flat = cells[0][counted].astype(np.intp)  # the counted hits' cells, in scan order
         n = size * size
         hit_count = np.bincount(flat, minlength=n)
-        hits = self.hits.reshape(-1)  # a view: the flat cell index addresses it
-        hits += hit_count
+        self.hits += hit_count.reshape(size, size)
         if weight is None:
             scan_hits = hit_count  # l_hit * an int count: the same floats as of a float count
         else:
@@ -286,8 +285,8 @@ class OccupancyGrid:
             delta = cfg.l_hit * scan_hits - cfg.l_free * scan_free.reshape(-1)
         # clip(x, lo, hi) is maximum then minimum: the same floats without np.clip's wrapper.
         np.minimum(np.maximum(delta, -cfg.scan_cap, out=delta), cfg.scan_cap, out=delta)
-        odds = self.log_odds.reshape(-1)
-        odds += delta
+        odds = self.log_odds
+        odds += delta.reshape(size, size)
         np.minimum(np.maximum(odds, cfg.l_min, out=odds), cfg.l_max, out=odds)
         close = r[counted] <= cfg.confirm_range
         if weight is not None:
@@ -415,12 +414,11 @@ class OccupancyGrid:
 
     def forget(self, cells: np.ndarray) -> None:
         """Clear the evidence of the cells in the boolean mask (protected or visited cells)."""
-        # By flat index, found once: three masked assignments would each search the mask.
-        (index,) = cells.reshape(-1).nonzero()
-        odds = self.log_odds.reshape(-1)
-        odds[index] = np.minimum(odds[index], 0.0)
-        self.views.reshape(-1)[index] = 0
-        self.view_xy.reshape(-1, 2)[index] = np.nan
+        # The cells found once: three masked assignments would each search the mask.
+        index = np.asarray(cells).nonzero()
+        self.log_odds[index] = np.minimum(self.log_odds[index], 0.0)
+        self.views[index] = 0
+        self.view_xy[index] = np.nan
 
     def reset_views(self, i: int, j: int) -> None:
         """A cleared cell starts its confirmation record again."""
