@@ -9,7 +9,7 @@ import pytest
 
 from mwnav import GridWorld
 from mwnav.sim import LidarConfig, LidarScan, SimConfig, Simulator, cast_boxes
-from mwnav.sim.lidar import corrupt_ranges
+from mwnav.sim.lidar import cast_boxes_all, corrupt_ranges
 
 EMPTY = GridWorld(10, (0, 0), (9, 9), [], [])
 
@@ -161,32 +161,6 @@ def test_noise_and_dropout_are_seeded_and_have_the_configured_size():
     assert abs(errors.mean()) < 0.002
 
 
-def _cast_boxes_reference(origin, yaw, angles, boxes, max_range):
-    """The slab method on arrays (rays, boxes), every box in range: the oracle."""
-    ox, oy = (float(o) for o in origin)
-    theta = yaw + np.asarray(angles, dtype=float)
-    ranges = np.full(theta.shape, np.inf)
-    nx = np.clip(ox, boxes[:, 0], boxes[:, 2])
-    ny = np.clip(oy, boxes[:, 1], boxes[:, 3])
-    near = boxes[(nx - ox) ** 2 + (ny - oy) ** 2 <= max_range**2]
-    if len(near) == 0:
-        return ranges
-    dx, dy = np.cos(theta), np.sin(theta)
-    inv_dx = 1.0 / np.where(dx == 0.0, 1e-300, dx)[:, None]
-    inv_dy = 1.0 / np.where(dy == 0.0, 1e-300, dy)[:, None]
-    with np.errstate(over="ignore", invalid="ignore"):
-        tx1 = (near[:, 0] - ox) * inv_dx  # (R, B)
-        tx2 = (near[:, 2] - ox) * inv_dx
-        ty1 = (near[:, 1] - oy) * inv_dy
-        ty2 = (near[:, 3] - oy) * inv_dy
-    t_enter = np.maximum(np.minimum(tx1, tx2), np.minimum(ty1, ty2))
-    t_leave = np.minimum(np.maximum(tx1, tx2), np.maximum(ty1, ty2))
-    hit = (t_enter <= t_leave) & (t_leave >= 0.0)
-    t = np.where(hit, np.maximum(t_enter, 0.0), np.inf).min(axis=1)
-    ranges[t <= max_range] = t[t <= max_range]
-    return ranges
-
-
 def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and np.array_equal(a.view(np.int64), b.view(np.int64))
 
@@ -212,7 +186,7 @@ def test_caster_equals_the_reference_slab_method_to_the_last_bit(size):
             if k % 3 == 0:
                 origin = np.floor(origin) + (0.5, 0.0)
             yaw = float(rng.choice([0.0, math.pi / 2, rng.uniform(-math.pi, math.pi)]))
-            ref = _cast_boxes_reference(origin, yaw, angles, every_box, config.max_range)
+            ref = cast_boxes_all(origin, yaw, angles, every_box, config.max_range)
             near = np.vstack([boxes_near(occupied, 1.0, origin, config.max_range),
                               wall_boxes(size, 1.0)])  # fmt: skip
             assert _same_bits(cast_boxes(origin, yaw, angles, every_box, config.max_range), ref)
@@ -235,11 +209,11 @@ def test_caster_equals_the_reference_near_edges_and_corners_to_the_last_bit(fov)
         elif k % 4 == 1:
             origin = np.array([boxes[k % 12, 0], origin[1]])  # on an edge's line
         yaw = float(rng.choice([0.0, np.pi / 2, -np.pi, 7.0, rng.uniform(-10, 10)]))
-        ref = _cast_boxes_reference(origin, yaw, angles, boxes, 6.0)
+        ref = cast_boxes_all(origin, yaw, angles, boxes, 6.0)
         assert _same_bits(cast_boxes(origin, yaw, angles, boxes, 6.0), ref), k
     # rays in any order: the same answer
     shuffled = rng.permutation(angles)
-    ref = _cast_boxes_reference((0.3, 0.2), 0.5, shuffled, boxes, 6.0)
+    ref = cast_boxes_all((0.3, 0.2), 0.5, shuffled, boxes, 6.0)
     assert _same_bits(cast_boxes((0.3, 0.2), 0.5, shuffled, boxes, 6.0), ref)
 
 
@@ -250,5 +224,5 @@ def test_the_simulator_casts_with_the_boxes_in_range_only():
     from mwnav.sim.lidar import cell_boxes, wall_boxes
 
     every_box = np.vstack([cell_boxes(world.obstacles, 1.0), wall_boxes(40, 1.0)])
-    ref = _cast_boxes_reference((x, y), yaw, sim.config.lidar.angles(), every_box, 5.6)
+    ref = cast_boxes_all((x, y), yaw, sim.config.lidar.angles(), every_box, 5.6)
     assert _same_bits(sim.observe().lidar.ranges, ref)
