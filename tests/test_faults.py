@@ -108,51 +108,69 @@ def test_fault_presets_break_only_their_sensor():
 
 # --- the filter: closed form, same maths, fast ------------------------------------------------
 def _reference_ekf(x, p, steps, cfg):
-    """The filter written out with numpy matrices (Joseph form), to check the closed form."""
-    x, p = np.array(x, float), np.array(p, float)
+    """The filter written out with numpy matrices (Joseph form), to check the closed form.
+
+    The state is ``(x, y, yaw, k)``: the body moves ``k`` times the odometry reading.
+    """
+    x, p = np.array([*x, 1.0], float), np.array(p, float)
+    scale_var, p[3, 3] = p[3, 3], 0.0  # the scale's prior applies from the first GPS reading
     for (v, w), gps, yaw in steps:
-        dt = 0.1
-        m = x[2] + 0.5 * w * dt
+        dt, k = 0.1, x[3]
+        m = x[2] + 0.5 * k * w * dt
         c, s = math.cos(m), math.sin(m)
-        x = x + [v * dt * c, v * dt * s, w * dt]
-        f = np.array([[1, 0, -v * dt * s], [0, 1, v * dt * c], [0, 0, 1.0]])
-        g = np.array([[dt * c, -0.5 * v * dt * dt * s], [dt * s, 0.5 * v * dt * dt * c], [0, dt]])
+        x = x + [k * v * dt * c, k * v * dt * s, k * w * dt, 0.0]
+        a, b = -k * v * dt * s, k * v * dt * c  # d(x, y)/d(yaw)
+        f = np.eye(4)
+        f[0, 2], f[1, 2] = a, b
+        f[0, 3], f[1, 3], f[2, 3] = v * dt * c + a * w * dt / 2, v * dt * s + b * w * dt / 2, w * dt
+        g = np.array(
+            [[k * dt * c, a * k * dt / 2], [k * dt * s, b * k * dt / 2], [0, k * dt], [0, 0]]
+        )
         sv = math.hypot(cfg.v_std_min, cfg.v_std_rel * v)
         sw = math.hypot(cfg.w_std_min, cfg.w_std_rel * w)
         q = g @ np.diag([sv * sv, sw * sw]) @ g.T
-        q += dt * np.diag([cfg.slip_std**2, cfg.slip_std**2, cfg.yaw_slip_std**2])
+        q += dt * np.diag([cfg.slip_std**2, cfg.slip_std**2, cfg.yaw_slip_std**2, 0.0])
         p = f @ p @ f.T + q
+        p[3, 3], scale_var = max(p[3, 3], scale_var), 0.0
         for h, reading, r in (
-            (np.eye(3)[:2], np.array(gps), cfg.gps_std**2 * np.eye(2)),
-            (np.eye(3)[2:], np.array([yaw]), np.array([[cfg.imu_std**2]])),
+            (np.eye(4)[:2], np.array(gps), cfg.gps_std**2 * np.eye(2)),
+            (np.eye(4)[2:3], np.array([yaw]), np.array([[cfg.imu_std**2]])),
         ):
-            k = p @ h.T @ np.linalg.inv(h @ p @ h.T + r)
-            x = x + k @ (reading - h @ x)
-            a = np.eye(3) - k @ h
-            p = a @ p @ a.T + k @ r @ k.T
+            gain = p @ h.T @ np.linalg.inv(h @ p @ h.T + r)
+            x = x + gain @ (reading - h @ x)
+            a = np.eye(4) - gain @ h
+            p = a @ p @ a.T + gain @ r @ gain.T
     return x, p
 
 
-def test_closed_form_filter_matches_the_matrix_form():
+@pytest.mark.parametrize("scale_std, scale_error", [(0.0, 0.0), (0.1, 0.0), (0.1, 0.1)])
+def test_closed_form_filter_matches_the_matrix_form(scale_std, scale_error):
     rng = np.random.default_rng(3)
     # No gating, no odometry check against the IMU (the matrix form has neither).
-    cfg = EstimatorConfig(contact_slip_std=0.0, gate_probability=1 - 1e-15, slip_memory=0.0)
+    cfg = EstimatorConfig(
+        contact_slip_std=0.0, gate_probability=1 - 1e-15, slip_memory=0.0, scale_std=scale_std
+    )
     steps, truth = [], np.zeros(3)
     for _ in range(200):
         v, w = 0.5 + 0.1 * rng.normal(), 0.3 * rng.normal()
         m = truth[2] + 0.05 * w
         truth = truth + [0.1 * v * math.cos(m), 0.1 * v * math.sin(m), 0.1 * w]
         gps = (truth[0] + 0.05 * rng.normal(), truth[1] + 0.05 * rng.normal())
-        steps.append(((v, w), gps, truth[2] + 0.01 * rng.normal()))
+        odometry = ((1 + scale_error) * v, (1 + scale_error) * w)
+        steps.append((odometry, gps, truth[2] + 0.01 * rng.normal()))
     est = PoseEstimator((0.0, 0.0, 0.0), cfg)
     for odo, gps, yaw in steps:
         est.predict(*odo, 0.1)
         assert est.update_gps(gps) and est.update_imu(yaw)
-    x, p = _reference_ekf([0, 0, 0], np.diag([0.01, 0.01, 0.01]), steps, cfg)
-    np.testing.assert_allclose(est.pose, x, atol=1e-12)
-    np.testing.assert_allclose(est.cov, p, rtol=1e-9, atol=1e-15)
+    x, p = _reference_ekf([0, 0, 0], np.diag([0.01, 0.01, 0.01, scale_std**2]), steps, cfg)
+    np.testing.assert_allclose(est.pose, x[:3], atol=1e-12)
+    np.testing.assert_allclose(est.cov, p[:3, :3], rtol=1e-9, atol=1e-15)
+    assert est.scale == pytest.approx(x[3], abs=1e-12)
+    assert est.scale_std == pytest.approx(math.sqrt(p[3, 3]), rel=1e-9, abs=1e-15)
     top = float(np.linalg.eigvalsh(p[:2, :2])[-1])
     assert est.position_std == pytest.approx(math.sqrt(top), rel=1e-12)
+    if scale_error:  # 20 s of driving has measured the wheels' 10 % over-reading
+        assert est.scale == pytest.approx(1 / 1.1, abs=0.01) and est.scale_std < 0.01
 
 
 def test_filter_is_plain_float_fast():
@@ -172,7 +190,7 @@ def test_filter_is_plain_float_fast():
             est.step(gps, yaw, odo, 0.1)
         fast = min(fast, (time.perf_counter() - tic) / len(steps))
         tic = time.perf_counter()
-        _reference_ekf([0, 0, 0], np.eye(3) * 0.01, steps, cfg)
+        _reference_ekf([0, 0, 0], np.diag([0.01, 0.01, 0.01, cfg.scale_std**2]), steps, cfg)
         slow = min(slow, (time.perf_counter() - tic) / len(steps))
     assert fast * 3 < slow, f"closed form {fast * 1e3:.3f} ms, matrices {slow * 1e3:.3f} ms"
     assert fast < 1e-3, f"{fast * 1e3:.3f} ms per tick"
@@ -330,7 +348,9 @@ def test_a_gps_outage_is_driven_through_on_the_wheels_and_the_imu():
     assert result.metrics.success and result.metrics.collisions == 0
     assert not result.events_of(EventKind.LOCALIZATION_LOST)
     t, std = result.log.t, result.log.position_std
-    assert std[(t > 6.0) & (t < 25.0)].max() > 1.2 * std[t < 5.0].max()  # grows without fixes
+    # Grows without fixes, from what it was when they stopped (the first seconds, while the
+    # GPS measures the odometry scale, it is higher still).
+    assert std[(t > 6.0) & (t < 25.0)].max() > 1.2 * std[t < 5.0][-1]
 
 
 def test_a_gps_outage_stops_the_robot_until_fixes_return():
@@ -434,9 +454,18 @@ def test_slipping_wheels_checked_against_the_imu_widen_the_odometry_noise():
     cfg = EstimatorConfig.from_noise(gps_std=0.1, imu_std=0.02)
     exact, est = _nees_xy(cfg, _turning_drive(1.0, 0.0))
     assert est.odometry_std_rel < 0.05  # next to nothing to widen: the IMU noise only
+    assert est.scale == pytest.approx(1.0, abs=0.01)
     slipping = _turning_drive(1.1, 0.1)  # 10 % too much motion, 10 % noise per reading
     honest, est = _nees_xy(cfg, slipping)
-    assert 0.15 < est.odometry_std_rel < 0.5  # matched to the second-long segments
+    # The scale in the state takes the systematic 10 %; the check measures the random 10 %.
+    assert est.scale == pytest.approx(1 / 1.1, abs=0.01)
+    assert 0.07 < est.odometry_std_rel < 0.13
     blind, _ = _nees_xy(replace(cfg, slip_memory=0.0), slipping)  # the check off
-    assert honest < 0.6 * blind and honest < 4.0, (honest, blind)
+    assert honest < 0.6 * blind and honest < 3.0, (honest, blind)
+    # Without the scale the check alone widens the noise to cover both (covariance matching on
+    # second-long segments); without either the filter is far over-confident.
+    unscaled, est = _nees_xy(replace(cfg, scale_std=0.0), slipping)
+    assert 0.15 < est.odometry_std_rel < 0.5 and est.scale == 1.0 and unscaled < 4.0
+    neither, _ = _nees_xy(replace(cfg, scale_std=0.0, slip_memory=0.0), slipping)
+    assert neither > 10.0 and blind < 0.3 * neither
     assert exact < 3.0

@@ -71,6 +71,11 @@ class EstimatorConfig:
         own noise, per radian turned, estimates the odometry's actual relative error (slip, a
         wrong wheel radius), used instead of ``v_std_rel`` and ``w_std_rel`` while larger;
         0 turns the check off.
+    scale_std : float
+        Prior std of the odometry scale, the filter's fourth state (the body moves ``k`` times
+        what the wheels report, ``k = 1`` at the start): how far a wheel radius may be off,
+        0.1 for 10 %. The along-track uncertainty then grows by this fraction of the distance
+        driven until the GPS and the IMU have measured ``k``; 0 pins ``k`` at 1.
 
     Examples
     --------
@@ -101,6 +106,7 @@ class EstimatorConfig:
     max_rejections: int = 10
     slip_memory: float = 30.0
     gps_floor_std: float = 0.0
+    scale_std: float = 0.1
 
     def __post_init__(self) -> None:
         positive = ("gps_std", "imu_std", "init_x_std", "init_y_std", "init_yaw_std")

@@ -27,6 +27,7 @@ __all__ = ["PoseEstimator", "odometry_or_command", "position_std"]
 _SEGMENT = 1.0
 _MAX_DISAGREEMENT = 0.25
 _PRIOR_TURNS = 0.1
+_SCALE_RANGE = (0.5, 2.0)
 
 
 def _wrap(angle: float) -> float:
@@ -36,6 +37,17 @@ def _wrap(angle: float) -> float:
 
 class PoseEstimator:
     """An extended Kalman filter of the pose ``[x, y, yaw]`` from odometry, GPS and IMU yaw.
+
+    Its state has a fourth part, the odometry scale ``k``: the body moves ``k`` times what the
+    wheels report, ``(k v, k w)`` for a reading ``(v, w)``. A wheel radius off by some percent is
+    not white noise: it puts every tick's error on the same side, so the dead-reckoned pose runs
+    ahead (or behind) by that fraction of the distance driven. With ``k`` in the state the filter
+    knows it: its along-track uncertainty grows with the distance (``scale_std`` times it), and
+    the GPS (position against distance driven) and the IMU (yaw against the wheels' turn) both
+    measure ``k``. The scale is a calibration, and a GPS is what calibrates it: ``k`` is held at 1,
+    certain, until the first GPS reading arrives (:meth:`open_scale`), so that a robot without
+    any GPS dead-reckons on its configured odometry model as a three-state filter would.
+    ``EstimatorConfig.scale_std = 0`` pins ``k`` at 1 for good.
 
     Parameters
     ----------
@@ -55,6 +67,16 @@ class PoseEstimator:
     array([1.02, 1.99, 0.  ])
     >>> est.update_imu(float("nan")), est.counts["imu"]  # NaN is a dropout
     (False, SensorCounts(accepted=0, forced=0, gated=0, dropped=1))
+
+    Wheels reading 10 % too much motion: driving 2 m between GPS fixes of the truth teaches the
+    filter the scale (1 / 1.1 = 0.91):
+
+    >>> est = PoseEstimator((0.0, 0.0, 0.0), EstimatorConfig(gps_std=0.02))
+    >>> for i in range(1, 41):
+    ...     _ = est.predict(0.55, 0.0, 0.1)  # the body moves 0.05 m a tick, the wheels say 0.055
+    ...     _ = est.update_gps((0.05 * i, 0.0))
+    >>> round(est.scale, 2), round(float(est.pose[0]), 2)
+    (0.91, 2.0)
     """
 
     def __init__(self, pose0: Sequence[float], config: EstimatorConfig | None = None) -> None:
@@ -68,8 +90,12 @@ class PoseEstimator:
         # Plain floats, not numpy: the 3x3 and 2x2 algebra in closed form costs a few
         # microseconds a tick, where numpy's call overhead on such tiny arrays costs ~0.8 ms.
         self._x = [float(pose[0]), float(pose[1]), _wrap(pose[2])]
-        # The covariance's upper triangle: P00, P01, P02, P11, P12, P22.
-        self._P = [cfg.init_x_std**2, 0.0, 0.0, cfg.init_y_std**2, 0.0, cfg.init_yaw_std**2]
+        self._k = 1.0  # the odometry scale, the state's fourth part
+        # The 4x4 covariance's upper triangle over (x, y, yaw, k):
+        # P00 P01 P02 P03 P11 P12 P13 P22 P23 P33.
+        self._P = [cfg.init_x_std**2, 0.0, 0.0, 0.0, cfg.init_y_std**2, 0.0, 0.0]
+        self._P += [cfg.init_yaw_std**2, 0.0, 0.0]  # k certain until open_scale
+        self._scale_open = False
         self._gates = {"gps": cfg.gps_gate, "imu": cfg.imu_gate}
         self._gps_var, self._imu_var = cfg.gps_std**2, cfg.imu_std**2
         self._slip_q = (cfg.slip_std**2, max(cfg.slip_std, cfg.contact_slip_std) ** 2)
@@ -104,19 +130,35 @@ class PoseEstimator:
     @property
     def cov(self) -> np.ndarray:
         """The 3x3 covariance of ``[x, y, yaw]`` (a copy)."""
-        p00, p01, p02, p11, p12, p22 = self._P
+        p00, p01, p02, _, p11, p12, _, p22, _, _ = self._P
         return np.array([[p00, p01, p02], [p01, p11, p12], [p02, p12, p22]])
 
     @property
     def position_std(self) -> float:
         """Std (m) in the most uncertain horizontal direction (the xy block's top eigenvalue)."""
-        p00, p01, _, p11, _, _ = self._P
-        return position_std(p00, p01, p11)
+        p = self._P
+        return position_std(p[0], p[1], p[4])
+
+    @property
+    def xy_cov(self) -> tuple[float, float, float]:
+        """The position's covariance ``(var x, cov xy, var y)`` (m^2)."""
+        p = self._P
+        return p[0], p[1], p[4]
 
     @property
     def yaw_std(self) -> float:
         """Std (rad) of the yaw."""
-        return math.sqrt(max(self._P[5], 0.0))
+        return math.sqrt(max(self._P[7], 0.0))
+
+    @property
+    def scale(self) -> float:
+        """The estimated odometry scale ``k``: the body moves ``k`` times what the wheels say."""
+        return self._k
+
+    @property
+    def scale_std(self) -> float:
+        """Std of the odometry scale (0 when ``EstimatorConfig.scale_std`` pins it at 1)."""
+        return math.sqrt(max(self._P[9], 0.0))
 
     @property
     def counts(self) -> dict[str, SensorCounts]:
@@ -148,21 +190,37 @@ class PoseEstimator:
         x, y, yaw = self._x
         return (
             f"PoseEstimator(pose=({x:.3f}, {y:.3f}, {yaw:.3f}), "
-            f"position_std={self.position_std:.3g}, yaw_std={self.yaw_std:.3g})"
+            f"position_std={self.position_std:.3g}, yaw_std={self.yaw_std:.3g}, "
+            f"scale={self._k:.3f})"
         )
+
+    def open_scale(self) -> None:
+        """Give the odometry scale its prior std ``config.scale_std`` (once; then a no-op).
+
+        :meth:`update_gps` calls it at the first reading (used or gated out); a reading a check
+        withholds from the filter is a GPS too (see :class:`~mwnav.estimation.FilterEstimator`).
+        """
+        if not self._scale_open:
+            self._scale_open = True
+            self._P[9] = max(self._P[9], self.config.scale_std**2)
 
     # -- prediction -------------------------------------------------------------------------
 
     def predict(self, v: float, w: float, dt: float) -> np.ndarray:
         """Move the belief by the odometry ``(v, w)`` measured over ``dt``; returns the pose.
 
-        The unicycle model at the tick's middle yaw ``m = yaw + w*dt/2``::
+        The unicycle model driven by the scaled reading ``(k v, k w)``, at the tick's middle
+        yaw ``m = yaw + k*w*dt/2``::
 
-            x += v*dt*cos(m),  y += v*dt*sin(m),  yaw += w*dt
-            P  = F P F^T + G diag(sv^2, sw^2) G^T + dt*diag(slip^2, slip^2, yaw_slip^2)
+            x += k*v*dt*cos(m),  y += k*v*dt*sin(m),  yaw += k*w*dt,  k unchanged
+            P  = F P F^T + G diag(sv^2, sw^2) G^T + dt*diag(slip^2, slip^2, yaw_slip^2, 0)
 
-        with ``F`` the Jacobian in the state, ``G`` in ``(v, w)`` and ``sv``, ``sw`` the
-        odometry noise of :class:`EstimatorConfig`.
+        with ``F`` the Jacobian in the state ``(x, y, yaw, k)`` (identity plus ``dx/dyaw = a``,
+        ``dy/dyaw = b``, ``dx/dk = v*dt*cos(m) + a*w*dt/2``, ``dy/dk = v*dt*sin(m) + b*w*dt/2``,
+        ``dyaw/dk = w*dt``, where ``a = -k*v*dt*sin(m)``, ``b = k*v*dt*cos(m)``), ``G`` the
+        Jacobian in the reading ``(v, w)`` (``k*dt*cos(m)``, ``a*k*dt/2``; ``k*dt*sin(m)``,
+        ``b*k*dt/2``; ``0``, ``k*dt``) and ``sv``, ``sw`` the odometry noise of
+        :class:`EstimatorConfig`. All in closed form on plain floats.
 
         Examples
         --------
@@ -184,7 +242,9 @@ class PoseEstimator:
         # Over a segment of at least _SEGMENT s the IMU turned by the difference of its two raw
         # readings and the wheels by the odometry's turn. The filter expects them to disagree by
         # the readings' noise (variance 2 R) plus its own odometry noise summed over the
-        # segment's ticks, rel^2 * sum((w dt)^2); the decayed excess over the decayed sums of
+        # segment's ticks, rel^2 * sum((w dt)^2) (the wheels' turn scaled by the estimated k:
+        # what is left is the error the scale does not explain); the decayed excess over the
+        # decayed sums of
         # (w dt)^2 is the rel that makes the expectation match what happened (covariance
         # matching), random and systematic error alike. It applies to v as well: a slipping or
         # mis-scaled wheel falsifies both.
@@ -194,7 +254,7 @@ class PoseEstimator:
         if self._imu_last is not None and self._since < _SEGMENT:
             return
         if self._imu_last is not None:
-            e = _wrap(z - self._imu_last - self._turn)
+            e = _wrap(z - self._imu_last - self._k * self._turn)
             keep = math.exp(-self._since / memory)
             self._excess = keep * self._excess + min(e * e, _MAX_DISAGREEMENT) - 2 * self._imu_var
             self._turns = keep * self._turns + self._turn2
@@ -219,23 +279,43 @@ class PoseEstimator:
             self._since + dt,
         )
         x, y, yaw = self._x
-        mid = yaw + 0.5 * w * dt
+        k = self._k
+        half = 0.5 * turn
+        mid = yaw + k * half
         c, s = math.cos(mid), math.sin(mid)
         vdt = v * dt
-        self._x = [x + vdt * c, y + vdt * s, _wrap(yaw + w * dt)]
-        # F = [[1, 0, a], [0, 1, b], [0, 0, 1]]; G = [[dt c, a dt/2], [dt s, b dt/2], [0, dt]].
-        a, b = -vdt * s, vdt * c
-        p00, p01, p02, p11, p12, p22 = self._P
-        g00, g10, g01, g11 = dt * c, dt * s, 0.5 * dt * a, 0.5 * dt * b
+        kvdt = k * vdt
+        self._x = [x + kvdt * c, y + kvdt * s, _wrap(yaw + k * turn)]
+        # F = I + [[0, 0, a, fa], [0, 0, b, fb], [0, 0, 0, turn], [0, 0, 0, 0]] (see predict).
+        a, b = -kvdt * s, kvdt * c
+        fa, fb = vdt * c + a * half, vdt * s + b * half
+        p00, p01, p02, p03, p11, p12, p13, p22, p23, p33 = self._P
+        # M = F P, the rows of the state that depend on others; then F P F^T = M F^T.
+        m00 = p00 + a * p02 + fa * p03
+        m01 = p01 + a * p12 + fa * p13
+        m02 = p02 + a * p22 + fa * p23
+        m03 = p03 + a * p23 + fa * p33
+        m11 = p11 + b * p12 + fb * p13
+        m12 = p12 + b * p22 + fb * p23
+        m13 = p13 + b * p23 + fb * p33
+        m22 = p22 + turn * p23
+        m23 = p23 + turn * p33
+        # G = [[g00, g01], [g10, g11], [0, g21], [0, 0]] in (v, w).
+        kdt = k * dt
+        g00, g10, g01, g11, g21 = kdt * c, kdt * s, 0.5 * kdt * a, 0.5 * kdt * b, kdt
         qv, qw = sv * sv, sw * sw
-        slip = self._slip_q[1] if self._slipping else self._slip_q[0]
+        slip = (self._slip_q[1] if self._slipping else self._slip_q[0]) * dt
         self._P = [
-            p00 + 2 * a * p02 + a * a * p22 + g00 * g00 * qv + g01 * g01 * qw + dt * slip,
-            p01 + a * p12 + b * p02 + a * b * p22 + g00 * g10 * qv + g01 * g11 * qw,
-            p02 + a * p22 + g01 * dt * qw,
-            p11 + 2 * b * p12 + b * b * p22 + g10 * g10 * qv + g11 * g11 * qw + dt * slip,
-            p12 + b * p22 + g11 * dt * qw,
-            p22 + dt * dt * qw + dt * self._yaw_slip_q,
+            m00 + a * m02 + fa * m03 + g00 * g00 * qv + g01 * g01 * qw + slip,
+            m01 + b * m02 + fb * m03 + g00 * g10 * qv + g01 * g11 * qw,
+            m02 + turn * m03 + g01 * g21 * qw,
+            m03,
+            m11 + b * m12 + fb * m13 + g10 * g10 * qv + g11 * g11 * qw + slip,
+            m12 + turn * m13 + g11 * g21 * qw,
+            m13,
+            m22 + turn * m23 + g21 * g21 * qw + dt * self._yaw_slip_q,
+            m23,
+            p33,
         ]
 
     # -- updates ----------------------------------------------------------------------------
@@ -251,6 +331,7 @@ class PoseEstimator:
         z = reading_or_none(xy, 2, "gps")
         if z is None:
             return self._record("gps", "dropped")
+        self.open_scale()
         return self._record("gps", self._update_xy(float(z[0]), float(z[1])))
 
     def update_imu(self, yaw: float | None) -> bool:
@@ -276,8 +357,8 @@ class PoseEstimator:
         return self._record("imu", self._update_yaw(float(wrap_to_pi(float(z[0]) - self._x[2]))))
 
     def _update_xy(self, zx: float, zy: float) -> Status:
-        # H = [I2 0]: S = P_xy + R, K = P[:, :2] S^-1, P -= K S K^T (= P H^T S^-1 H P).
-        p00, p01, p02, p11, p12, p22 = self._P
+        # H = [I2 0 0]: S = P_xy + R, K = P[:, :2] S^-1, P -= K S K^T (= P H^T S^-1 H P).
+        p00, p01, p02, p03, p11, p12, p13, p22, p23, p33 = self._P
         ex, ey = zx - self._x[0], zy - self._x[1]
         r = self._gps_var
         s00, s01, s11 = p00 + r, p01, p11 + r
@@ -300,7 +381,7 @@ class PoseEstimator:
         self._rejections["gps"] = 0
         i00, i01, i11 = s11 / det, -s01 / det, s00 / det  # S^-1
         # Rows of B = P H^T (the first two columns of P) and of K = B S^-1.
-        b = ((p00, p01), (p01, p11), (p02, p12))
+        b = ((p00, p01), (p01, p11), (p02, p12), (p03, p13))
         k = [(b0 * i00 + b1 * i01, b0 * i01 + b1 * i11) for b0, b1 in b]
         x, y, yaw = self._x
         self._x = [
@@ -308,20 +389,22 @@ class PoseEstimator:
             y + k[1][0] * ex + k[1][1] * ey,
             _wrap(yaw + k[2][0] * ex + k[2][1] * ey),
         ]
+        self._k += k[3][0] * ex + k[3][1] * ey
 
         def dot(i: int, j: int) -> float:  # (K B^T)_ij
             return k[i][0] * b[j][0] + k[i][1] * b[j][1]
 
         self._P = [
-            p00 - dot(0, 0), p01 - dot(0, 1), p02 - dot(0, 2),
-            p11 - dot(1, 1), p12 - dot(1, 2), p22 - dot(2, 2),
+            p00 - dot(0, 0), p01 - dot(0, 1), p02 - dot(0, 2), p03 - dot(0, 3),
+            p11 - dot(1, 1), p12 - dot(1, 2), p13 - dot(1, 3),
+            p22 - dot(2, 2), p23 - dot(2, 3), p33 - dot(3, 3),
         ]  # fmt: skip
         self._floor()
         return status
 
     def _update_yaw(self, e: float) -> Status:
-        # H = [0 0 1]: S = P22 + R, K = P[:, 2] / S, P -= K S K^T.
-        p00, p01, p02, p11, p12, p22 = self._P
+        # H = [0 0 1 0]: S = P22 + R, K = P[:, 2] / S, P -= K S K^T.
+        p00, p01, p02, p03, p11, p12, p13, p22, p23, p33 = self._P
         s = p22 + self._imu_var
         d2 = e * e / s
         self.last_nis["imu"] = d2
@@ -334,12 +417,14 @@ class PoseEstimator:
             s = p22 + self._imu_var
             status = "forced"
         self._rejections["imu"] = 0
-        k0, k1, k2 = p02 / s, p12 / s, p22 / s
+        k0, k1, k2, k3 = p02 / s, p12 / s, p22 / s, p23 / s
         x, y, yaw = self._x
         self._x = [x + k0 * e, y + k1 * e, _wrap(yaw + k2 * e)]
+        self._k += k3 * e
         self._P = [
-            p00 - k0 * p02, p01 - k0 * p12, p02 - k0 * p22,
-            p11 - k1 * p12, p12 - k1 * p22, p22 - k2 * p22,
+            p00 - k0 * p02, p01 - k0 * p12, p02 - k0 * p22, p03 - k0 * p23,
+            p11 - k1 * p12, p12 - k1 * p22, p13 - k1 * p23,
+            p22 - k2 * p22, p23 - k2 * p23, p33 - k3 * p23,
         ]  # fmt: skip
         self._floor()
         return status
@@ -349,8 +434,12 @@ class PoseEstimator:
         # sensor has just pinned it; a covariance is never negative.
         # A GPS whose bias was measured and subtracted keeps the measurement's own error, the
         # same in every reading: no number of readings averages it away (gps_floor_std).
+        # The scale stays within _SCALE_RANGE: a body moving twice or half what its wheels say
+        # is no longer a wheel-radius error, and a runaway k would wreck every prediction.
         p, xy = self._P, max(self.config.gps_floor_std**2, 1e-12)
-        p[0], p[3], p[5] = max(p[0], xy), max(p[3], xy), max(p[5], 1e-12)
+        p[0], p[4], p[7] = max(p[0], xy), max(p[4], xy), max(p[7], 1e-12)
+        p[9] = max(p[9], 0.0)
+        self._k = min(max(self._k, _SCALE_RANGE[0]), _SCALE_RANGE[1])
 
     def _watch_slip(self, d2: float) -> None:
         # One far reading is an outlier; several in a row mean the odometry is moving the

@@ -36,7 +36,7 @@ from mwnav.reference.yaw import wrap_to_pi
 
 __all__ = ["FilterEstimator", "PassThrough"]
 
-GpsCheck = Callable[[tuple, tuple], tuple[tuple | None, str | None]]
+GpsCheck = Callable[[tuple, tuple, tuple], tuple[tuple | None, str | None]]
 Log = Callable[[EventKind, Cell | None, str], None]
 
 
@@ -90,8 +90,9 @@ class FilterEstimator:
         Trust the known start instead of the first fix (which may be biased), with this std in
         x and y (m).
     gps_check : callable, optional
-        ``gps_check(reading, predicted_xy) -> (reading or None, why or None)``, called on every
-        GPS reading before the update (the navigator's bias check).
+        ``gps_check(reading, predicted_xy, predicted_cov) -> (reading or None, why or None)``,
+        called on every GPS reading before the update (the navigator's bias check);
+        ``predicted_cov`` is the prediction's ``(var x, cov xy, var y)``.
     log : callable, optional
         ``log(kind, cell, detail)``: where the rejected readings are reported.
     gps_floor : callable, optional
@@ -131,8 +132,9 @@ class FilterEstimator:
         v, w, _ = odometry_or_command(odometry, self._command)
         est.predict(v, w, dt)
         if self._gps_check is not None and gps is not None:
+            est.open_scale()  # a GPS is there to measure the scale, even if this one is withheld
             raw = gps
-            gps, why = self._gps_check(gps, tuple(est.pose[:2]))
+            gps, why = self._gps_check(gps, tuple(est.pose[:2]), est.xy_cov)
             if why is not None:
                 self._report(f"GPS {raw[0]:.2f}, {raw[1]:.2f}: {why}")
             floor = 0.0 if self._gps_floor is None else float(self._gps_floor())

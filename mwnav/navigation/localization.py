@@ -12,8 +12,11 @@ A target may be claimed reached only while the position std is at most ``reach_m
 robot never claims what it cannot know. Each change of state is logged with the uncertainty.
 
 Two more checks need no filter. *The known start*: the robot is placed at its start cell's centre,
-so the GPS readings of the first seconds must agree with it; a constant offset between them is a
-bias (a wrong datum, multipath), measured and subtracted from then on. *The LiDAR*: a scan
+so the GPS readings of the first seconds must agree with the pose dead reckoned from it; a constant
+offset between them is a bias (a wrong datum, multipath), measured and subtracted from then on.
+The dead-reckoned pose is itself uncertain (mis-scaled wheels make it run ahead by a fraction of
+the distance driven), so an offset counts as a bias only when it stands out of both the readings'
+spread and that uncertainty, the filter's position covariance at each reading. *The LiDAR*: a scan
 without a single return in a walled world means a blind sensor; the robot does not drive blind.
 
 Examples
@@ -31,6 +34,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+
+from scipy.stats import chi2
 
 from mwnav import checks
 from mwnav.events import EventKind
@@ -60,7 +65,12 @@ class LocalizationConfig:
         GPS readings compared with the known start before the first fix is trusted; 0 turns the
         bias check off.
     bias_threshold : float
-        A mean offset from the known start larger than this (m) is taken as a GPS bias.
+        A mean offset from the known start larger than this (m) is taken as a GPS bias, if it
+        is also significant (see ``bias_probability``).
+    bias_probability : float
+        The mean offset is a bias only outside this probability's ellipse (chi-square, 2 dof)
+        of what the offset may be without one: the readings' spread over ``sqrt(n)`` and the
+        dead-reckoned pose's own covariance; in (0, 1).
     blind_ticks : int
         Consecutive scans without any return after which the LiDAR counts as blind.
     """
@@ -73,6 +83,7 @@ class LocalizationConfig:
     lost_wait: float = 40.0
     calibration_readings: int = 10
     bias_threshold: float = 0.15
+    bias_probability: float = 0.999
     blind_ticks: int = 1
 
     def __post_init__(self) -> None:
@@ -80,6 +91,8 @@ class LocalizationConfig:
             name = f"LocalizationConfig.{f.name}"
             if f.name in ("calibration_readings", "blind_ticks"):
                 checks.integer(getattr(self, f.name), name, lo=0)
+            elif f.name == "bias_probability":
+                checks.probability(self.bias_probability, name, open_=True)
             else:
                 checks.positive(getattr(self, f.name), name)
         if not self.degraded_std <= self.lost_std:
@@ -107,6 +120,7 @@ class LocalizationMonitor:
         self.gps_offset = (0.0, 0.0)
         self.bias_std = 0.0  # std (m) of the subtracted offset's own error
         self._offsets: list[tuple[float, float]] = []
+        self._drift = [0.0, 0.0, 0.0]  # the sum of the predictions' xy covariances
         self._calibrated = config.calibration_readings == 0
         self._lost_since: float | None = None
         self._blind = 0
@@ -115,24 +129,47 @@ class LocalizationMonitor:
 
     # --- the GPS against the known start ------------------------------------------------------
     def correct_gps(
-        self, gps: tuple[float, float] | None, predicted: tuple[float, float]
+        self,
+        gps: tuple[float, float] | None,
+        predicted: tuple[float, float],
+        cov: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> tuple[tuple[float, float] | None, str | None]:
         """The reading for the filter (bias removed) and why it was withheld, if it was.
 
-        ``predicted`` is the filter's position before this reading. The first
-        ``calibration_readings`` readings are compared with it while it is still dead reckoned
-        from the known start (accurate to a few cm over a second): a reading farther than
-        ``bias_threshold`` from it is withheld from the filter, and a steady mean offset is
-        the GPS's own bias, subtracted from every later reading.
+        ``predicted`` is the filter's position before this reading and ``cov`` its covariance
+        ``(var x, cov xy, var y)`` (m^2). The first ``calibration_readings`` readings are
+        compared with it while it is still mostly dead reckoned from the known start: a reading
+        farther from it than ``bias_threshold`` plus three of the prediction's own std is
+        withheld from the filter, and a mean offset beyond ``bias_threshold`` that also stands
+        out of the readings' spread and the predictions' covariance is the GPS's own bias,
+        subtracted from every later reading.
+
+        Examples
+        --------
+        Wheels reading 10 % too much motion: over 1.5 m the dead-reckoned pose runs 0.15 m
+        ahead of GPS readings of the truth, which the prediction's covariance covers:
+
+        >>> monitor = LocalizationMonitor(LocalizationConfig(), start=(0.5, 0.5))
+        >>> for i in range(10):
+        ...     d = 0.15 * (i + 1)  # the distance driven along x
+        ...     gps = (0.5 + d + 0.05 * (-1) ** i, 0.5)
+        ...     _ = monitor.correct_gps(gps, (0.5 + 1.1 * d, 0.5), ((0.1 * d) ** 2, 0.0, 4e-4))
+        >>> monitor.gps_offset
+        (0.0, 0.0)
         """
         if gps is None:
             return None, None
         if not self._calibrated:
             dx, dy = gps[0] - predicted[0], gps[1] - predicted[1]
             self._offsets.append((dx, dy))
+            drift = self._drift
+            drift[0], drift[1], drift[2] = drift[0] + cov[0], drift[1] + cov[1], drift[2] + cov[2]
             if len(self._offsets) >= self.config.calibration_readings:
                 self._calibrate()
-            if math.hypot(dx, dy) > self.config.bias_threshold:
+            # The prediction may be off by its own std in its worst direction.
+            top = 0.5 * (cov[0] + cov[2]) + math.hypot(0.5 * (cov[0] - cov[2]), cov[1])
+            far = self.config.bias_threshold + 3.0 * math.sqrt(max(top, 0.0))
+            if math.hypot(dx, dy) > far:
                 return (
                     None,
                     f"{math.hypot(dx, dy):.2f} m from the pose dead reckoned from the start",
@@ -146,15 +183,24 @@ class LocalizationMonitor:
         n = len(self._offsets)
         bx = sum(o[0] for o in self._offsets) / n
         by = sum(o[1] for o in self._offsets) / n
-        if math.hypot(bx, by) > self.config.bias_threshold:
+        # What the mean offset may be without a bias: the readings' spread over sqrt(n) (their
+        # noise, independent) plus the predictions' mean covariance (the dead-reckoned pose's
+        # error, the same at every reading at worst, so no 1/n).
+        vx = sum((o[0] - bx) ** 2 for o in self._offsets) / max(n - 1, 1)
+        vy = sum((o[1] - by) ** 2 for o in self._offsets) / max(n - 1, 1)
+        cxx, cxy, cyy = (
+            vx / n + self._drift[0] / n,
+            self._drift[1] / n,
+            vy / n + self._drift[2] / n,
+        )
+        det = cxx * cyy - cxy * cxy
+        d2 = (bx * bx * cyy - 2 * bx * by * cxy + by * by * cxx) / det if det > 0 else math.inf
+        significant = d2 > chi2.ppf(self.config.bias_probability, 2)
+        if math.hypot(bx, by) > self.config.bias_threshold and significant:
             self.gps_offset = (bx, by)
             # The measured offset is a mean of n readings: its own error (the spread over
             # sqrt(n)) stays in every corrected reading.
-            spread = max(
-                math.sqrt(sum((o[k] - b) ** 2 for o in self._offsets) / max(n - 1, 1))
-                for k, b in ((0, bx), (1, by))
-            )
-            self.bias_std = spread / math.sqrt(n)
+            self.bias_std = math.sqrt(max(vx, vy) / n)
             self._events.append(
                 (
                     EventKind.LOCALIZATION_DEGRADED,
