@@ -139,10 +139,9 @@ class LocalizationMonitor:
         ``predicted`` is the filter's position before this reading and ``cov`` its covariance
         ``(var x, cov xy, var y)`` (m^2). The first ``calibration_readings`` readings are
         compared with it while it is still mostly dead reckoned from the known start: a reading
-        farther from it than ``bias_threshold`` plus three of the prediction's own std is
-        withheld from the filter, and a mean offset beyond ``bias_threshold`` that also stands
-        out of the readings' spread and the predictions' covariance is the GPS's own bias,
-        subtracted from every later reading.
+        farther from it than ``bias_threshold`` is withheld from the filter, and a mean offset
+        beyond ``bias_threshold`` that also stands out of the readings' spread and the
+        predictions' covariance is the GPS's own bias, subtracted from every later reading.
 
         Examples
         --------
@@ -166,10 +165,9 @@ class LocalizationMonitor:
             drift[0], drift[1], drift[2] = drift[0] + cov[0], drift[1] + cov[1], drift[2] + cov[2]
             if len(self._offsets) >= self.config.calibration_readings:
                 self._calibrate()
-            # The prediction may be off by its own std in its worst direction.
-            top = 0.5 * (cov[0] + cov[2]) + math.hypot(0.5 * (cov[0] - cov[2]), cov[1])
-            far = self.config.bias_threshold + 3.0 * math.sqrt(max(top, 0.0))
-            if math.hypot(dx, dy) > far:
+            # Withheld by distance alone: a prediction unsure of itself would let a biased
+            # reading in, and one reading in would drag the pose (and the scale) toward it.
+            if math.hypot(dx, dy) > self.config.bias_threshold:
                 return (
                     None,
                     f"{math.hypot(dx, dy):.2f} m from the pose dead reckoned from the start",
