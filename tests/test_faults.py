@@ -253,6 +253,59 @@ def test_monitor_measures_a_gps_bias_at_the_known_start():
     assert est.position_std == pytest.approx(monitor.bias_std, rel=0.05)
 
 
+def _calibrate(monitor, bias, *, scale_error=0.15, known_drift=True):
+    # Ten readings over 2 m along x (0.2 m apart) from wheels reading `scale_error` too much:
+    # the dead-reckoned prediction runs ahead by that fraction of the distance, and its variance
+    # says so (as the filter's scale state makes it) unless `known_drift` is False.
+    rng = np.random.default_rng(4)
+    for i in range(10):
+        d = 0.2 * (i + 1)
+        gps = (0.5 + d + bias[0] + 0.05 * rng.normal(), 0.5 + bias[1] + 0.05 * rng.normal())
+        cov = ((0.15 * d) ** 2 + 4e-4, 0.0, 4e-4) if known_drift else (4e-4, 0.0, 4e-4)
+        monitor.correct_gps(gps, (0.5 + (1 + scale_error) * d, 0.5), cov)
+    return monitor
+
+
+def test_the_bias_check_is_not_fooled_by_dead_reckoning_drift():
+    def fresh():
+        return LocalizationMonitor(LocalizationConfig(), start=(0.5, 0.5))
+
+    # The mean offset, about -0.16 m along x, is beyond the 0.15 m threshold, but it is what the
+    # prediction's own covariance allows: no bias. Blind to that covariance, the check would
+    # subtract a bias that is not there (a map built from the shifted pose walls targets in).
+    assert _calibrate(fresh(), (0.0, 0.0)).gps_offset == (0.0, 0.0)
+    assert _calibrate(fresh(), (0.0, 0.0), known_drift=False).gps_offset != (0.0, 0.0)
+    # A real bias stands out of the same drift: measured (with the drift in it) and subtracted.
+    biased = _calibrate(fresh(), (0.3, 0.35))
+    assert biased.gps_offset == pytest.approx((0.3 - 0.16, 0.35), abs=0.05)
+    assert [k for k, _ in biased.take_events()] == [EventKind.LOCALIZATION_DEGRADED]
+    # Without drift the threshold alone decides, as before.
+    assert _calibrate(fresh(), (0.0, 0.0), scale_error=0.0).gps_offset == (0.0, 0.0)
+    with pytest.raises(ValueError, match="bias_probability"):
+        LocalizationConfig(bias_probability=1.0)
+
+
+def test_the_odometry_scale_waits_for_a_gps_and_is_measured_by_it():
+    cfg = EstimatorConfig(gps_std=0.05)
+    est = PoseEstimator((0.0, 0.0, 0.0), cfg)
+    for _ in range(20):  # dead reckoning on the configured model: nothing to calibrate against
+        est.step(None, 0.0, (0.55, 0.0), 0.1)
+    assert est.scale == 1.0 and est.scale_std == 0.0
+    assert est.position_std < 0.11
+    est.update_gps((1.0, 0.0))  # the first fix opens the scale's prior
+    assert est.scale_std == pytest.approx(cfg.scale_std)
+    before = est.position_std
+    for i in range(1, 21):  # 1 m more, the body moving 1 / 1.1 of what the wheels say
+        est.step((1.0 + 0.05 * i, 0.0), 0.0, (0.55, 0.0), 0.1)
+    assert est.scale == pytest.approx(1 / 1.1, abs=0.02) and est.scale_std < 0.05
+    assert est.position_std < before
+    pinned = PoseEstimator((0.0, 0.0, 0.0), replace(cfg, scale_std=0.0))
+    pinned.update_gps((0.0, 0.0))
+    for i in range(1, 21):
+        pinned.step((0.05 * i, 0.0), 0.0, (0.55, 0.0), 0.1)
+    assert pinned.scale == 1.0 and pinned.scale_std == 0.0
+
+
 def test_a_common_gps_error_floors_the_position_variance():
     est = PoseEstimator((0.0, 0.0, 0.0), EstimatorConfig(gps_floor_std=0.03))
     for _ in range(500):

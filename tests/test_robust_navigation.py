@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from mwnav import GridWorld, MPCConfig, under_test
+from mwnav.benchmarks.judge import false_reaches
 from mwnav.events import EventKind
 from mwnav.interfaces import LidarScan, Observation
 from mwnav.mapping import KnownMap
@@ -16,7 +17,7 @@ from mwnav.mapping.reachability import check_reachability
 from mwnav.mission import MissionConfig, simulate
 from mwnav.navigation.navigator import Navigator
 from mwnav.navigation.recovery import backoff_is_free
-from mwnav.sim import noise_preset
+from mwnav.sim import fault_preset, noise_preset
 
 
 def _corridor_world() -> GridWorld:
@@ -214,3 +215,19 @@ def test_a_controller_that_starts_failing_mid_mission_stops_and_ends_within_a_mi
     first_failure = result.log.t[result.log.solved & ~result.log.solver_success][0]
     assert len(aborted) == 1 and aborted[0].t - first_failure <= 60.0
     assert result.metrics.collisions == 0
+
+
+# --- mis-scaled wheels under harsh noise --------------------------------------------------------
+@pytest.mark.parametrize("seed", [7_840_007, 7_840_013])
+def test_slipping_wheels_under_harsh_noise_neither_fake_a_bias_nor_wall_targets_in(seed):
+    # Wheels reading 10 % too much motion (and 10 % noise): dead reckoned from the known start,
+    # the pose runs ahead of the GPS by more than the bias check's 0.15 m within 2 s. A filter
+    # without the odometry scale in its state stayed sure of that pose (std 0.02 m, error
+    # 0.2 m), and a bias check without its covariance subtracted a bias that is not there: both
+    # built the map from a shifted pose and gave every target up within 4 s.
+    world = GridWorld.random(seed)
+    sim = fault_preset("odometry-slip", base=noise_preset("harsh"))
+    result = simulate(world, config=MissionConfig(sim=sim), seed=seed)
+    assert result.metrics.success and result.metrics.collisions == 0
+    assert false_reaches(result) == 0
+    assert not [e for e in result.events if "GPS biased" in e.detail]
