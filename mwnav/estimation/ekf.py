@@ -380,24 +380,25 @@ class PoseEstimator:
             status = "forced"
         self._rejections["gps"] = 0
         i00, i01, i11 = s11 / det, -s01 / det, s00 / det  # S^-1
-        # Rows of B = P H^T (the first two columns of P) and of K = B S^-1.
-        b = ((p00, p01), (p01, p11), (p02, p12), (p03, p13))
-        k = [(b0 * i00 + b1 * i01, b0 * i01 + b1 * i11) for b0, b1 in b]
+        # B = P H^T is the first two columns of P, row i (P_i0, P_i1); K = B S^-1, row i
+        # (ka_i, kb_i); P -= K B^T, written out for the ten entries of the triangle.
+        ka0, kb0 = p00 * i00 + p01 * i01, p00 * i01 + p01 * i11
+        ka1, kb1 = p01 * i00 + p11 * i01, p01 * i01 + p11 * i11
+        ka2, kb2 = p02 * i00 + p12 * i01, p02 * i01 + p12 * i11
+        ka3, kb3 = p03 * i00 + p13 * i01, p03 * i01 + p13 * i11
         x, y, yaw = self._x
         self._x = [
-            x + k[0][0] * ex + k[0][1] * ey,
-            y + k[1][0] * ex + k[1][1] * ey,
-            _wrap(yaw + k[2][0] * ex + k[2][1] * ey),
+            x + ka0 * ex + kb0 * ey,
+            y + ka1 * ex + kb1 * ey,
+            _wrap(yaw + ka2 * ex + kb2 * ey),
         ]
-        self._k += k[3][0] * ex + k[3][1] * ey
-
-        def dot(i: int, j: int) -> float:  # (K B^T)_ij
-            return k[i][0] * b[j][0] + k[i][1] * b[j][1]
-
+        self._k += ka3 * ex + kb3 * ey
         self._P = [
-            p00 - dot(0, 0), p01 - dot(0, 1), p02 - dot(0, 2), p03 - dot(0, 3),
-            p11 - dot(1, 1), p12 - dot(1, 2), p13 - dot(1, 3),
-            p22 - dot(2, 2), p23 - dot(2, 3), p33 - dot(3, 3),
+            p00 - ka0 * p00 - kb0 * p01, p01 - ka0 * p01 - kb0 * p11,
+            p02 - ka0 * p02 - kb0 * p12, p03 - ka0 * p03 - kb0 * p13,
+            p11 - ka1 * p01 - kb1 * p11, p12 - ka1 * p02 - kb1 * p12,
+            p13 - ka1 * p03 - kb1 * p13, p22 - ka2 * p02 - kb2 * p12,
+            p23 - ka2 * p03 - kb2 * p13, p33 - ka3 * p03 - kb3 * p13,
         ]  # fmt: skip
         self._floor()
         return status
