@@ -285,6 +285,17 @@ def test_the_bias_check_is_not_fooled_by_dead_reckoning_drift():
         LocalizationConfig(bias_probability=1.0)
 
 
+def test_no_target_is_claimed_while_the_gps_is_checked_against_the_start():
+    cfg = LocalizationConfig(calibration_readings=3)
+    monitor = LocalizationMonitor(cfg, start=(0.5, 0.5))
+    assert monitor.may_claim(0.01)  # no GPS read yet: the dead-reckoned pose decides alone
+    for i in range(3):
+        monitor.correct_gps((0.5 + 0.1 * i, 0.5), (0.5 + 0.1 * i, 0.5), (4e-4, 0.0, 4e-4))
+        # Until the third reading, the readings are withheld or let in by the pose they test.
+        assert monitor.may_claim(0.01) == (i == 2)
+    assert not monitor.may_claim(cfg.reach_max_std + 1e-3)
+
+
 def test_the_odometry_scale_waits_for_a_gps_and_is_measured_by_it():
     cfg = EstimatorConfig(gps_std=0.05)
     est = PoseEstimator((0.0, 0.0, 0.0), cfg)

@@ -8,8 +8,9 @@ navigator may do with it, as a robot_localization / AMCL user would:
 - **lost** (above ``lost_std``): stop and wait for fixes; after ``lost_wait`` seconds without
   recovering, the mission ends with a reason.
 
-A target may be claimed reached only while the position std is at most ``reach_max_std``: the
-robot never claims what it cannot know. Each change of state is logged with the uncertainty.
+A target may be claimed reached only while the position std is at most ``reach_max_std`` and
+the GPS is not still being checked against the known start: the robot never claims what it
+cannot know. Each change of state is logged with the uncertainty.
 
 Two more checks need no filter. *The known start*: the robot is placed at its start cell's centre,
 so the GPS readings of the first seconds must agree with the pose dead reckoned from it; a constant
@@ -235,8 +236,15 @@ class LocalizationMonitor:
         return state
 
     def may_claim(self, position_std: float) -> bool:
-        """Whether the estimate is certain enough to claim a target reached."""
-        return position_std <= self.config.reach_max_std
+        """Whether the estimate is certain enough to claim a target reached.
+
+        The position std must be at most ``reach_max_std``, and a GPS, once one has been read,
+        must have been checked against the known start: until then the readings are withheld
+        whenever they disagree with the dead-reckoned pose, so the few the filter has seen are
+        the ones that agree with it, a drifting pose and a confident filter alike.
+        """
+        checking = bool(self._offsets) and not self._calibrated
+        return position_std <= self.config.reach_max_std and not checking
 
     def lost_for(self, t: float) -> float:
         """Seconds lost so far (0 when not lost)."""
