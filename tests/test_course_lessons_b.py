@@ -274,7 +274,8 @@ def test_ekf_references_match_the_pose_estimator():
     # One filter driven through 40 predict / GPS steps; at each step the lesson's references,
     # given the filter's public belief, must do what the filter does.
     rng = np.random.default_rng(1)
-    cfg = EstimatorConfig(slip_std=0.0, yaw_slip_std=0.0, contact_slip_std=0.0)
+    # The lesson's filter has three states: the odometry scale pinned at 1 (scale_std=0).
+    cfg = EstimatorConfig(slip_std=0.0, yaw_slip_std=0.0, contact_slip_std=0.0, scale_std=0.0)
     x, _ = lesson06.random_belief(rng)
     est = PoseEstimator(x, cfg)
     for _ in range(40):
