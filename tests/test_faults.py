@@ -137,6 +137,8 @@ def _reference_ekf(x, p, steps, cfg):
             (np.eye(4)[2:3], np.array([yaw]), np.array([[cfg.imu_std**2]])),
         ):
             gain = p @ h.T @ np.linalg.inv(h @ p @ h.T + r)
+            if h[0, 2]:  # the IMU leaves the scale alone (a consider state: its gain row 0)
+                gain[3] = 0.0
             x = x + gain @ (reading - h @ x)
             a = np.eye(4) - gain @ h
             p = a @ p @ a.T + gain @ r @ gain.T

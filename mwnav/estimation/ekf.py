@@ -43,10 +43,14 @@ class PoseEstimator:
     not white noise: it puts every tick's error on the same side, so the dead-reckoned pose runs
     ahead (or behind) by that fraction of the distance driven. With ``k`` in the state the filter
     knows it: its along-track uncertainty grows with the distance (``scale_std`` times it), and
-    the GPS (position against distance driven) and the IMU (yaw against the wheels' turn) both
-    measure ``k``. The scale is a calibration, and a GPS is what calibrates it: ``k`` is held at 1,
-    certain, until the first GPS reading arrives (:meth:`open_scale`), so that a robot without
-    any GPS dead-reckons on its configured odometry model as a three-state filter would.
+    the GPS measures ``k`` (the position against the distance driven). The IMU does not: its
+    yaw update leaves ``k`` and its variance as they are (a Schmidt "consider" state), because
+    one yaw reading against one tick's wheel turn cannot tell a scale error from the odometry's
+    white noise, and a spinning start with noisy wheels would otherwise fix ``k`` wrong within
+    a tick or two; the GPS integrates over metres. The scale is a calibration, and a GPS is
+    what calibrates it: ``k`` is held at 1, certain, until the first GPS reading arrives
+    (:meth:`open_scale`), so that a robot without any GPS dead-reckons on its configured
+    odometry model as a three-state filter would.
     ``EstimatorConfig.scale_std = 0`` pins ``k`` at 1 for good.
 
     Parameters
@@ -418,14 +422,16 @@ class PoseEstimator:
             s = p22 + self._imu_var
             status = "forced"
         self._rejections["imu"] = 0
-        k0, k1, k2, k3 = p02 / s, p12 / s, p22 / s, p23 / s
+        # The scale is a consider state here (Schmidt): the gain's k row is 0, so k and its
+        # variance stay, while its correlations with the pose follow the update (see the class
+        # notes for why the IMU does not measure k).
+        k0, k1, k2 = p02 / s, p12 / s, p22 / s
         x, y, yaw = self._x
         self._x = [x + k0 * e, y + k1 * e, _wrap(yaw + k2 * e)]
-        self._k += k3 * e
         self._P = [
             p00 - k0 * p02, p01 - k0 * p12, p02 - k0 * p22, p03 - k0 * p23,
             p11 - k1 * p12, p12 - k1 * p22, p13 - k1 * p23,
-            p22 - k2 * p22, p23 - k2 * p23, p33 - k3 * p23,
+            p22 - k2 * p22, p23 - k2 * p23, p33,
         ]  # fmt: skip
         self._floor()
         return status
