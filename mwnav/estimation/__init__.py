@@ -5,7 +5,9 @@ Behind the :class:`mwnav.Estimator` contract (``step(observation, dt) -> (pose, 
 :mod:`mwnav.estimation.estimators`.
 
 The filter keeps a belief about the robot's pose as a Gaussian: a mean ``[x, y, yaw]`` and a 3x3
-covariance ``P`` saying how unsure each part is and how the parts are correlated.
+covariance ``P`` saying how unsure each part is and how the parts are correlated. A fourth part
+of its state, the odometry scale ``k`` (the body moves ``k`` times what the wheels report),
+stays out of the pose and its ``cov``, but not out of the filter (see *Scale* below).
 
 *Prediction.* Every tick the odometry (the wheel motion ``v``, ``w`` over the last ``dt``) moves
 the mean by the unicycle model, evaluated at the tick's middle yaw. ``P`` grows: it is carried
@@ -15,8 +17,8 @@ the wheels cannot see: slip, bumps, a push from a wall.
 
 *Update.* A GPS reading measures ``x, y``; an IMU reading measures ``yaw``. The innovation (the
 reading minus what the mean predicts, the yaw difference wrapped to (-pi, pi]) is weighed by the
-Kalman gain: a precise sensor and an unsure belief move the mean a lot, and ``P`` shrinks. The
-Joseph form of the covariance update keeps ``P`` symmetric positive definite.
+Kalman gain: a precise sensor and an unsure belief move the mean a lot, and ``P`` shrinks
+(``P -= K S K^T``, its variances floored at zero against round-off).
 
 *Gating.* An innovation far outside its expected spread ``S`` (squared Mahalanobis distance above
 a chi-square quantile) is a glitch, not information, and is ignored. But a filter that has drifted
@@ -30,8 +32,14 @@ readings in a row fall outside their 95 % ellipse, the filter stops trusting the
 wheels are checked against the IMU: over each second the odometry's turn and the IMU's differ by
 the readings' noise plus the odometry's error; the disagreement beyond what the filter expects,
 per radian turned, estimates the odometry's real relative error (covariance matching), used for
-``v`` and ``w`` while it exceeds the configured one. Slipping or mis-scaled wheels so widen the
-filter's uncertainty instead of making it over-confident.
+``v`` and ``w`` while it exceeds the configured one. Slipping wheels so widen the filter's
+uncertainty instead of making it over-confident.
+
+*Scale.* A wheel radius a few percent off is not white noise: every tick errs the same way, and
+the dead-reckoned pose runs ahead (or behind) by that fraction of the distance driven. The
+filter carries the scale ``k`` in its state (prior std ``EstimatorConfig.scale_std``, from the
+first GPS reading on), so its along-track uncertainty grows with the distance and the GPS
+measures ``k``; the odometry check against the IMU then sees only what ``k`` does not explain.
 
 *Dropouts* (``None``, NaN or inf) of the GPS or the IMU are skipped updates: no information, so
 the prediction stands and ``P`` keeps growing until a reading arrives. This is how ROS's

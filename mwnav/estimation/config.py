@@ -74,8 +74,8 @@ class EstimatorConfig:
     scale_std : float
         Prior std of the odometry scale, the filter's fourth state (the body moves ``k`` times
         what the wheels report, ``k = 1`` at the start): how far a wheel radius may be off,
-        0.1 for 10 %. The along-track uncertainty then grows by this fraction of the distance
-        driven until the GPS and the IMU have measured ``k``; 0 pins ``k`` at 1.
+        0.1 for 10 %. From the first GPS reading on, the along-track uncertainty grows by this
+        fraction of the distance driven until the GPS has measured ``k``; 0 pins ``k`` at 1.
 
     Examples
     --------
