@@ -81,6 +81,8 @@ def as_cell(value: object, *, name: str = "cell") -> Cell:
     ...
     TypeError: cell must be a pair of ints (i, j), got (1, 2, 3): 3 elements
     """
+    if type(value) is tuple and len(value) == 2 and type(value[0]) is type(value[1]) is int:
+        return value  # already a cell (the tick loop's case): nothing to convert
     if isinstance(value, str | bytes) or not isinstance(value, Sequence | np.ndarray):
         raise TypeError(f"{name} must be a pair of ints (i, j), got {value!r}")
     items = list(value)

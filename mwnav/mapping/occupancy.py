@@ -214,6 +214,7 @@ class OccupancyGrid:
         self.views = np.zeros(shape, dtype=np.int64)
         self.view_xy = np.full((*shape, 2), np.nan)  # where each cell's last view was taken
         self.dropped = 0
+        self._times = np.zeros(0)  # ray sample times, see _sample_times
 
     def integrate(
         self,
@@ -341,12 +342,11 @@ class OccupancyGrid:
         if r.size == 0:
             return np.zeros_like(self.log_odds)
         cs, size = self.cell_size, self.size
-        # Fine samples from the sensor on: a cell the robot looks across from close by (a face just
-        # beyond it) must see the short stretch of each ray inside it.
-        step = cs / 10
         # Stop well short of the hit so that the face's own cell is not counted as crossed.
         reach = r - 2 * self.config.hit_push
-        t = (np.arange(int(np.ceil(r.max() / step))) + 0.5) * step
+        # Fine samples from the sensor on (a tenth of a cell apart): a cell the robot looks across
+        # from close by (a face just beyond it) must see the short stretch of each ray inside it.
+        t = self._sample_times(float(r.max()))
         count = t.searchsorted(reach, side="left")  # t is sorted: the samples short of reach
         total = int(count.sum())
         if total == 0:  # every hit within reach of the sensor: no ray crossed a cell
@@ -388,6 +388,19 @@ class OccupancyGrid:
         if w is None:
             return np.bincount(flat, minlength=n).astype(float).reshape(size, -1)
         return np.bincount(flat, weights=w, minlength=n).reshape(size, -1)
+
+    def _sample_times(self, longest: float) -> np.ndarray:
+        """The ray sample times ``(k + 1/2) * cell_size / 10`` up to at least ``longest`` m.
+
+        The same table for every scan (it depends on the cell size alone), grown when a longer
+        ray comes: each entry is computed on its own, so a longer table starts with the same
+        floats, and the samples short of a ray's reach are the same.
+        """
+        step = self.cell_size / 10
+        needed = math.ceil(longest / step)
+        if needed > len(self._times):
+            self._times = (np.arange(needed) + 0.5) * step
+        return self._times
 
     def count_views(self, ox: float, oy: float, flat: np.ndarray) -> None:
         """One more view of each cell hit at least ``confirm_hits`` times among ``flat`` (flat

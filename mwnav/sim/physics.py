@@ -208,8 +208,10 @@ class Simulator:
         self.command = (self._v, self._w)
         step, body, dt = self.space.step, self._body, self._dt
         v, w, half_turn = self._v, self._w, 0.5 * self._w * dt
+        # pymunk's velocity update (w * 1.0 + 0.0) keeps a turn rate exactly, except -0.0
+        spin_kept = math.copysign(1.0, w) > 0
         sum_v = sum_w = 0.0
-        touched = False
+        touched, spin_set = False, False
         for _ in range(n):
             step(dt)
             self._steps += 1
@@ -219,13 +221,15 @@ class Simulator:
                 # without a call from C back into Python at every substep.
                 a = body.angle + half_turn
                 body.velocity = (v * math.cos(a), v * math.sin(a))
-                body.angular_velocity = w
+                if not spin_set:
+                    body.angular_velocity = w
+                    spin_set = spin_kept
                 sum_v += v
                 sum_w += w
                 continue
             # pymunk moves the body first, then calls _drive, then solves contacts: what the
             # solver left along _drive's heading is what the wheels rolled this substep.
-            touched = True
+            touched, spin_set = True, False
             a = body.angle + 0.5 * self._w * dt
             vel = body.velocity
             sum_v += vel.x * math.cos(a) + vel.y * math.sin(a)
