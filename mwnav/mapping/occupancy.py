@@ -427,11 +427,12 @@ class OccupancyGrid:
 
     def forget(self, cells: np.ndarray) -> None:
         """Clear the evidence of the cells in the boolean mask (protected or visited cells)."""
-        # The cells found once: three masked assignments would each search the mask.
-        index = np.asarray(cells).nonzero()
-        self.log_odds[index] = np.minimum(self.log_odds[index], 0.0)
-        self.views[index] = 0
-        self.view_xy[index] = np.nan
+        # The cells found once, as flat indices (take and put): three masked assignments would
+        # each search the mask, and indexing by (i, j) pairs costs twice as much.
+        index = np.flatnonzero(cells)
+        self.log_odds.put(index, np.minimum(self.log_odds.take(index), 0.0))
+        self.views.put(index, 0)
+        self.view_xy.reshape(-1, 2)[index] = np.nan
 
     def reset_views(self, i: int, j: int) -> None:
         """A cleared cell starts its confirmation record again."""
