@@ -319,7 +319,7 @@ class Simulator:
         max_range = self.config.lidar.max_range
         if method == "boxes":
             near = boxes_near(self._occupied, self.world.cell_size, origin, max_range)
-            boxes = np.vstack([near, self._walls])
+            boxes = np.concatenate((near, self._walls))
             return cast_boxes(origin, yaw, self._angles, boxes, max_range)
         if method == "pymunk":
             return cast_pymunk(self.space, origin, yaw, self._angles, max_range, self._lidar_filter)
