@@ -124,6 +124,18 @@ def test_mwnav_run_writes_json_and_png(tmp_path, capsys):
     assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_mwnav_run_says_why_a_mission_ended_early(capsys):
+    # Without GPS and IMU the robot is soon lost and, 40 s later, ends the mission: the printout
+    # names the reason, not only the JSON.
+    code = cli_main(["run", "--seed", "5", "--noise", "realistic", "--fault", "gps-imu-gone",
+                     "--size", "6", "--waypoints", "2", "--quiet"])  # fmt: skip
+    printed = capsys.readouterr().out
+    assert code == 1
+    assert "x localization_lost" in printed
+    (ending,) = [line for line in printed.splitlines() if line.startswith("ended at ")]
+    assert "localisation lost" in ending
+
+
 def test_mwnav_run_bad_world_exits_2_with_the_invalid_world_message(tmp_path, capsys):
     bad = tmp_path / "bad.json"
     bad.write_text('{"size": 5, "start": [0, 0], "goal": [4, 4], "waypoints": [[9, 9]], '

@@ -229,10 +229,14 @@ def main(argv: list[str] | None = None) -> int:
 
         result = simulate(world, progress=progress, **options)
     print(result.metrics.table())
-    for kind in ("waypoint_unreachable", "solver_fallback", "stuck", "collision"):
+    for kind in ("waypoint_unreachable", "solver_fallback", "stuck", "collision",
+                 "localization_lost", "reading_rejected"):  # fmt: skip
         n = sum(e.kind.value == kind for e in result.events)
         if n:
             print(f"events: {n} x {kind}")
+    for e in result.events:  # a mission that stops early says why (the rest is in --json)
+        if e.kind.value in ("mission_aborted", "mission_timeout"):
+            print(f"ended at {e.t:.1f} s: {e.detail}")
     # Each output is written under a temporary name and renamed: Ctrl-C leaves none half written.
     if args.json:
         with written_whole(args.json) as tmp:
